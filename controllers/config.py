@@ -1,0 +1,200 @@
+"""Every parameter of the guidance law, in frozen dataclasses, and the named presets.
+
+The dataclasses are built either in code or from a TOML table by ``sim3d.tomlconfig`` (which
+checks keys and types); the range checks live in each ``__post_init__`` and raise
+``ValueError("field = value: expected ...")`` so the loader can prefix the file and key.
+
+Where the paper (Kownacki, *Guidance and obstacle avoidance of MAV in uncertain urban
+environment*) gives a value, it is cited; it gives no PID gain, no bank limit and no filter
+noise, so those are the project's choices, each justified at its field.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+FilterKind = Literal["kalman", "lowpass"]
+KalmanImplementation = Literal["closed_form", "filterpy"]
+LogicPolicy = Literal["sum", "nearest"]
+
+
+class UnknownPresetError(ValueError):
+    """A preset name that is not registered. The simulator maps it to its UnknownNameError."""
+
+
+def _check(ok: bool, name: str, value: object, expected: str) -> None:
+    if not ok:
+        raise ValueError(f"{name} = {value!r}: expected {expected}")
+
+
+def _finite(x: float) -> bool:
+    return isinstance(x, int | float) and math.isfinite(x)
+
+
+@dataclass(frozen=True)
+class PIDConfig:
+    """Gains and limits of one PID. Units follow the PID's input and output.
+
+    For the avoidance PIDs the input is metres (E + w dD/dt) and the output radians of roll; for
+    the heading PID the input is radians of heading error and the output radians of roll.
+    """
+
+    kp: float = 0.0
+    ki: float = 0.0  # per second
+    kd: float = 0.0  # seconds
+    output_limit: float = math.radians(30.0)  # |output| <= this
+    integral_limit: float = math.inf  # |ki * integral| <= this (clamping anti-windup)
+    derivative_tau_s: float = 0.0  # first-order filter on the derivative term; 0 = raw
+
+    def __post_init__(self) -> None:
+        for name in ("kp", "ki", "kd"):
+            v = getattr(self, name)
+            _check(_finite(v) and v >= 0.0, name, v, "a finite number >= 0")
+        _check(
+            _finite(self.output_limit) and self.output_limit > 0.0,
+            "output_limit",
+            self.output_limit,
+            "a finite number > 0",
+        )
+        _check(self.integral_limit > 0.0, "integral_limit", self.integral_limit, "a number > 0")
+        _check(
+            _finite(self.derivative_tau_s) and self.derivative_tau_s >= 0.0,
+            "derivative_tau_s",
+            self.derivative_tau_s,
+            "a finite number >= 0 (seconds)",
+        )
+
+
+@dataclass(frozen=True)
+class FilterConfig:
+    """Per-beam range filter: estimator, gate, (re)acquisition, loss of track.
+
+    Defaults: the MRL100 resolves better than 0.2 m (paper Table 1), so the range noise is
+    taken as sigma = 0.1 m. The process noise is a white acceleration of the range; q = 20
+    m^2/s^3 was chosen by measurement (docs/controllers.md): at 500 Hz the rate then follows a
+    10 m/s change to 63 % in about 60 ms with about 0.5 m/s of noise (q = 200: 35 ms, 1.1 m/s).
+    """
+
+    kind: FilterKind = "kalman"
+    implementation: KalmanImplementation = "closed_form"  # "filterpy" = reference, slower
+    range_sigma_m: float = 0.1
+    accel_psd_m2ps3: float = 20.0  # q in Q = q [[dt^3/3, dt^2/2], [dt^2/2, dt]]
+    initial_rate_sigma_mps: float = 10.0  # rate uncertainty at (re)acquisition
+    gate_sigma: float = 4.0  # reject |innovation| > gate_sigma * sqrt(S) ...
+    gate_floor_m: float = 1.0  # ... unless |innovation| <= this; the low-pass filter's gate
+    confirm_pulses: int = 8  # consecutive consistent gated returns that (re)acquire a surface
+    confirm_tol_m: float = 1.0  # how close each such return must be to the previous one
+    coast_timeout_s: float = 0.1  # no accepted return for this long -> "no obstacle"
+    lowpass_tau_s: float = 0.02  # time constant of the low-pass filter (kind = "lowpass")
+
+    def __post_init__(self) -> None:
+        _check(self.kind in ("kalman", "lowpass"), "kind", self.kind, "'kalman' or 'lowpass'")
+        _check(
+            self.implementation in ("closed_form", "filterpy"),
+            "implementation",
+            self.implementation,
+            "'closed_form' or 'filterpy'",
+        )
+        for name in (
+            "range_sigma_m",
+            "accel_psd_m2ps3",
+            "initial_rate_sigma_mps",
+            "gate_sigma",
+            "gate_floor_m",
+            "confirm_tol_m",
+            "coast_timeout_s",
+            "lowpass_tau_s",
+        ):
+            v = getattr(self, name)
+            _check(_finite(v) and v > 0.0, name, v, "a finite number > 0")
+        _check(
+            isinstance(self.confirm_pulses, int) and self.confirm_pulses >= 1,
+            "confirm_pulses",
+            self.confirm_pulses,
+            "an integer >= 1",
+        )
+
+
+@dataclass(frozen=True)
+class GuidanceConfig:
+    """The whole law: geometry, saturation, PIDs, logic, waypoint autopilot, switches."""
+
+    alpha_deg: float = 40.0  # V gap between the beams; paper's simulations used 40 deg
+    d_safe_m: float = 50.0  # paper: D_safe = 50 m
+    rate_weight_s: float = 1.0  # w in PID input E + w dD/dt; the paper adds them, w = 1 s
+    bank_limit_rad: float = math.radians(30.0)  # limit of the final roll command
+    avoidance_pid: PIDConfig = field(
+        default_factory=lambda: PIDConfig(kp=0.02, output_limit=math.radians(30.0))
+    )
+    heading_pid: PIDConfig = field(
+        default_factory=lambda: PIDConfig(kp=0.7, output_limit=math.radians(30.0))
+    )
+    filter: FilterConfig = field(default_factory=FilterConfig)
+    filtering_enabled: bool = True  # False: raw range, rate by finite difference
+    transform_enabled: bool = True  # False: the paper's 2D simplification (range as if level)
+    attitude_rate_term: bool = True  # rate of D_ned includes the change of the beam's tilt
+    ground_margin_m: float = 2.0  # a hit deeper than height_agl - margin is the ground
+    logic_policy: LogicPolicy = "sum"  # provisional until measured by sweep (NOTES.md)
+    acceptance_radius_m: float = 20.0  # a waypoint this near (horizontally) is reached
+    airspeed_cmd_mps: float = 10.0  # for the autopilot's airspeed hold; paper V = 10 m/s
+
+    def __post_init__(self) -> None:
+        _check(
+            _finite(self.alpha_deg) and 0.0 < self.alpha_deg < 180.0,
+            "alpha_deg",
+            self.alpha_deg,
+            "a number in (0, 180) degrees",
+        )
+        for name in ("d_safe_m", "acceptance_radius_m", "airspeed_cmd_mps"):
+            v = getattr(self, name)
+            _check(_finite(v) and v > 0.0, name, v, "a finite number > 0")
+        for name in ("rate_weight_s", "ground_margin_m"):
+            v = getattr(self, name)
+            _check(_finite(v) and v >= 0.0, name, v, "a finite number >= 0")
+        _check(
+            _finite(self.bank_limit_rad) and 0.0 < self.bank_limit_rad < math.pi / 2,
+            "bank_limit_rad",
+            self.bank_limit_rad,
+            "a number in (0, pi/2) radians",
+        )
+        _check(
+            self.logic_policy in ("sum", "nearest"),
+            "logic_policy",
+            self.logic_policy,
+            "'sum' or 'nearest'",
+        )
+        for name in ("filtering_enabled", "transform_enabled", "attitude_rate_term"):
+            v = getattr(self, name)
+            _check(isinstance(v, bool), name, v, "true or false")
+        for name, typ in (
+            ("avoidance_pid", PIDConfig),
+            ("heading_pid", PIDConfig),
+            ("filter", FilterConfig),
+        ):
+            v = getattr(self, name)
+            _check(isinstance(v, typ), name, v, f"a {typ.__name__}")
+
+
+PAPER = GuidanceConfig()
+"""The paper's values (alpha 40 deg, D_safe 50 m, V 10 m/s) and the project's documented
+choices where the paper gives none (gains, bank limit, filter noise): see docs/controllers.md."""
+
+JSBSIM_TUNED = GuidanceConfig()
+"""Gains for the JSBSim airframe. TODO(lead engineer): placeholder, equal to PAPER for now;
+to be tuned against the JSBSim airframe, and the tuning method written down in
+docs/controllers.md when it is done."""
+
+PRESETS: dict[str, GuidanceConfig] = {"paper": PAPER, "jsbsim_tuned": JSBSIM_TUNED}
+
+
+def preset(name: str) -> GuidanceConfig:
+    """The registered preset `name`; `UnknownPresetError` (a ValueError) lists the names."""
+    try:
+        return PRESETS[name]
+    except KeyError:
+        raise UnknownPresetError(
+            f"controller preset {name!r} is not registered; expected one of "
+            + ", ".join(sorted(PRESETS))
+        ) from None
