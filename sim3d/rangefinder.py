@@ -1,0 +1,356 @@
+"""The two laser rangefinders: body-fixed beams in a V, modelled on the MRL100 (paper Table 1).
+
+Three stages, wired by the loop (the sensor never calls the world itself):
+
+1. `Rangefinders.pulse_times` gives the pulse time stamps of one control interval, on the fixed
+   500 Hz grid of the simulated clock;
+2. `Rangefinders.rays` poses the precomputed body-frame fan of rays (both beams, every divergence
+   ray) at the aircraft pose of each pulse, all in one batch for `sim3d.world.World.cast_rays`;
+3. `Rangefinders.measure` turns the world's `RayHits` into a `RangeScan`: the nearest significant
+   return per pulse and beam, range limits, noise, quantisation and dropouts, with the truth
+   beside it.
+
+Frames (sim3d.frames): the fan is built in the body frame (x forward, y right wing, z down) and
+posed into NED. Ray order everywhere is pulse-major, then beam ([left, right]), then divergence
+ray (ray 0 is the beam's axis), so a flat (K * 2 * R,) array reshapes to (K, 2, R).
+
+Device figures, unless marked otherwise, are the paper's Table 1 for the AERIUS MRL100 (Kownacki,
+"Guidance and obstacle avoidance of MAV in uncertain urban environment", Table 1, ref. [11]).
+docs/rangefinder.md explains every parameter and the return rule.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from sim3d.cities.model import ObstacleKind
+from sim3d.frames import body_to_ned_matrices
+
+if TYPE_CHECKING:
+    from sim3d.world import RayHits
+
+# A pulse time stamp within this fraction of a pulse period of a grid point counts as on it, so
+# control-tick times that are n * dt in floating point do not gain or lose a pulse.
+_GRID_SNAP_PERIODS = 1e-6
+_NONE = np.int8(ObstacleKind.NONE)
+
+
+class Beam(enum.IntEnum):
+    """Index of a beam in every (..., 2, ...) array."""
+
+    LEFT = 0  # port, toward -y body
+    RIGHT = 1  # starboard, toward +y body
+
+
+def v_gap_angle_deg(width_m: float, distance_m: float) -> float:
+    """The paper's eq. 1: alpha = 2 atan(W / (2 D)), in degrees.
+
+    `width_m` (W) is the narrowest obstacle to detect, `distance_m` (D) the least distance that
+    still allows avoidance; W = D = 10 m gives about 53 degrees.
+    """
+    if not (width_m > 0 and math.isfinite(width_m)):
+        raise ValueError(f"width_m = {width_m!r}: expected a positive finite width in metres")
+    if not (distance_m > 0 and math.isfinite(distance_m)):
+        raise ValueError(f"distance_m = {distance_m!r}: expected a positive finite distance in m")
+    return math.degrees(2.0 * math.atan(width_m / (2.0 * distance_m)))
+
+
+@dataclass(frozen=True)
+class RangefinderConfig:
+    """The pair of rangefinders: V geometry, device figures and the divergence model.
+
+    Sources (see docs/rangefinder.md): MRL100 figures from the paper's Table 1; alpha from its
+    simulations; the rest are this project's modelling choices, justified in the docs.
+    """
+
+    alpha_deg: float = 40.0  # V gap angle between the beams; the paper's simulations use 40
+    pulse_rate_hz: float = 500.0  # MRL100 pulse repetition (Table 1)
+    min_range_m: float = 0.1  # MRL100 "~0.1 m" (Table 1): nearer hits are blanked
+    max_range_m: float = 100.0  # MRL100 ">100 m" (Table 1): no return beyond
+    resolution_m: float = 0.2  # MRL100 "<0.2 m" (Table 1): readings are multiples of this
+    # Assumed: Table 1 gives no accuracy; 1 sigma = half the resolution step, so noise and
+    # quantisation are of one size (quantisation alone is 0.2 / sqrt(12) = 0.058 m rms).
+    noise_std_m: float = 0.1
+    divergence_mrad: float = 10.0  # MRL100 full angle, 10 x 10 mrad (Table 1)
+    # Axis + a ring of 4 on the footprint's edge: the fewest that see a thin pole anywhere in
+    # the footprint; chosen by cost (docs/rangefinder.md, tools/bench_rangefinder.py).
+    divergence_rays: int = 5
+    min_return_rays: int = 1  # rays that must return within one gate: 1 = Gazebo's range sensor
+    return_gate_m: float = 1.0  # rays returning within this of the nearest form one return
+    dropout_rate: float = 0.0  # probability that a pulse gives no return, per pulse and beam
+    # Assumed: the nose of a ~1.4 m span MAV, 0.3 m ahead of the centre of gravity, on the axis.
+    mount_body_m: tuple[float, float, float] = (0.3, 0.0, 0.0)
+
+    def __post_init__(self) -> None:
+        _check(self.alpha_deg, 0.0 < self.alpha_deg < 180.0, "alpha_deg", "in (0, 180) degrees")
+        _check(self.pulse_rate_hz, self.pulse_rate_hz > 0, "pulse_rate_hz", "> 0 Hz")
+        _check(self.min_range_m, self.min_range_m >= 0, "min_range_m", ">= 0 m")
+        _check(
+            self.max_range_m,
+            self.max_range_m > self.min_range_m,
+            "max_range_m",
+            f"> min_range_m ({self.min_range_m} m)",
+        )
+        _check(self.resolution_m, self.resolution_m > 0, "resolution_m", "> 0 m")
+        _check(self.noise_std_m, self.noise_std_m >= 0, "noise_std_m", ">= 0 m")
+        _check(
+            self.divergence_mrad,
+            0 <= self.divergence_mrad < 1000,
+            "divergence_mrad",
+            "in [0, 1000)",
+        )
+        if not (self.divergence_rays == 1 or self.divergence_rays >= 4):
+            raise ValueError(
+                f"divergence_rays = {self.divergence_rays!r}: expected 1 (axis only) or >= 4 "
+                "(axis and a ring of at least 3)"
+            )
+        if not 1 <= self.min_return_rays <= self.divergence_rays:
+            raise ValueError(
+                f"min_return_rays = {self.min_return_rays!r}: expected 1 to divergence_rays "
+                f"({self.divergence_rays})"
+            )
+        _check(self.return_gate_m, self.return_gate_m > 0, "return_gate_m", "> 0 m")
+        _check(self.dropout_rate, 0 <= self.dropout_rate <= 1, "dropout_rate", "in [0, 1]")
+        if len(self.mount_body_m) != 3 or not all(math.isfinite(v) for v in self.mount_body_m):
+            raise ValueError(
+                f"mount_body_m = {self.mount_body_m!r}: expected 3 finite numbers (x, y, z body, m)"
+            )
+
+    @classmethod
+    def from_obstacle_size(cls, width_m: float, distance_m: float, **fields) -> RangefinderConfig:
+        """A config whose alpha follows the paper's eq. 1 from W and D (see `v_gap_angle_deg`)."""
+        return cls(alpha_deg=v_gap_angle_deg(width_m, distance_m), **fields)
+
+
+def _check(value: float, ok: bool, name: str, expected: str) -> None:
+    if not (ok and math.isfinite(value)):
+        raise ValueError(f"{name} = {value!r}: expected {expected}")
+
+
+@dataclass(frozen=True, eq=False)
+class BeamRays:
+    """Every ray of a batch of pulses, posed in NED, in the order pulse, beam, divergence ray.
+
+    `origins_ned_m` and `directions_ned` (unit) are (K * 2 * R, 3), ready for
+    `World.cast_rays`; `rays_per_beam` is R. Ray 0 of each beam is its axis.
+    """
+
+    time_s: np.ndarray  # (K,) pulse time stamps
+    origins_ned_m: np.ndarray  # (K * 2 * R, 3)
+    directions_ned: np.ndarray  # (K * 2 * R, 3) unit vectors
+    rays_per_beam: int
+
+    @property
+    def n_pulses(self) -> int:
+        return self.time_s.shape[0]
+
+    @property
+    def axis_origins_ned_m(self) -> np.ndarray:
+        """(K, 2, 3) the mount point at each pulse, per beam."""
+        return self.origins_ned_m.reshape(-1, 2, self.rays_per_beam, 3)[:, :, 0]
+
+    @property
+    def axis_directions_ned(self) -> np.ndarray:
+        """(K, 2, 3) unit beam axes at each pulse, [left, right]."""
+        return self.directions_ned.reshape(-1, 2, self.rays_per_beam, 3)[:, :, 0]
+
+
+@dataclass(frozen=True, eq=False)
+class RangeScan:
+    """What the two rangefinders reported for a batch of pulses, and the truth beside it.
+
+    Arrays are per pulse (K) and beam (2, `Beam.LEFT`, `Beam.RIGHT`). NaN in `range_m` means no
+    return (nothing within range, blanked below the minimum, or dropped): never a made-up value.
+    """
+
+    time_s: np.ndarray  # (K,) pulse time stamps, s
+    range_m: np.ndarray  # (K, 2) reading: noisy, quantised; NaN = no return
+    truth_range_m: np.ndarray  # (K, 2) exact distance along the beam axis; NaN = axis hit nothing
+    truth_kind: np.ndarray  # (K, 2) int8 ObstacleKind the axis hit (NONE if nothing)
+    return_kind: np.ndarray  # (K, 2) int8 ObstacleKind that produced the reading (NONE if none)
+    dropped: np.ndarray  # (K, 2) bool, the pulse was lost to a random dropout
+    beam_origin_ned_m: np.ndarray  # (K, 2, 3) mount point
+    beam_axis_ned: np.ndarray  # (K, 2, 3) unit beam axis
+
+    @property
+    def n_pulses(self) -> int:
+        return self.time_s.shape[0]
+
+    @property
+    def hit_point_ned_m(self) -> np.ndarray:
+        """(K, 2, 3) where the sensor believes it hit: origin + axis * range_m; NaN if none.
+
+        Computed on demand (the recorder wants it, the control loop does not).
+        """
+        return self.beam_origin_ned_m + self.beam_axis_ned * self.range_m[:, :, None]
+
+
+class Rangefinders:
+    """The pair of body-fixed rangefinders; holds the precomputed body-frame fan of rays.
+
+    `rng` is the sensor's own stream (noise and dropouts); the same seed and the same calls give
+    identical scans. Each `measure` call draws a fixed number of values per pulse and beam,
+    whatever was hit, so the stream stays aligned across runs that see different worlds.
+    """
+
+    def __init__(self, config: RangefinderConfig, rng: np.random.Generator) -> None:
+        self.config = config
+        self._rng = rng
+        self._fan_body = _beam_fan_body(config)  # (2 * R, 3)
+        self._fan_body_t = np.ascontiguousarray(self._fan_body.T)  # (3, 2 * R)
+        self._mount_body_m = np.asarray(config.mount_body_m, dtype=float)
+
+    @property
+    def rays_per_beam(self) -> int:
+        return self.config.divergence_rays
+
+    def beam_directions_body(self) -> np.ndarray:
+        """(2, 3) unit beam axes in the body frame, [left (-y), right (+y)], at +-alpha/2."""
+        return self._fan_body.reshape(2, self.rays_per_beam, 3)[:, 0].copy()
+
+    def fan_body(self) -> np.ndarray:
+        """(2 * R, 3) every ray's unit direction in the body frame, beam-major (a copy)."""
+        return self._fan_body.copy()
+
+    def pulse_times(self, t0_s: float, t1_s: float) -> np.ndarray:
+        """Time stamps (s) of the pulses in (t0_s, t1_s], on the grid n / pulse_rate_hz.
+
+        Computed from the integer pulse index, so consecutive intervals tile the grid with no
+        pulse lost, repeated or drifting, however long the run.
+        """
+        rate = self.config.pulse_rate_hz
+        first = _grid_index_at_or_before(t0_s * rate) + 1
+        last = _grid_index_at_or_before(t1_s * rate)
+        return np.arange(first, last + 1, dtype=float) / rate
+
+    def rays(self, times_s: np.ndarray, pos_ned_m: np.ndarray, rpy_rad: np.ndarray) -> BeamRays:
+        """Pose the fan at each pulse: `pos_ned_m` (K, 3) of the centre of gravity and
+        `rpy_rad` (K, 3) roll, pitch, yaw at `times_s` (K,). One batch of K * 2 * R rays.
+        """
+        times_s = np.asarray(times_s, dtype=float)
+        pos = np.asarray(pos_ned_m, dtype=float)
+        k = times_s.shape[0]
+        if pos.shape != (k, 3) or np.shape(rpy_rad) != (k, 3):
+            raise ValueError(
+                f"pos_ned_m {pos.shape} and rpy_rad {np.shape(rpy_rad)}: expected ({k}, 3) each, "
+                "one pose per pulse time"
+            )
+        body_to_ned = body_to_ned_matrices(rpy_rad)  # (K, 3, 3)
+        n_fan = self._fan_body.shape[0]
+        # (K, 3, 3) @ (3, 2R) -> (K, 3, 2R); the transpose view then copies once, into (K*2R, 3).
+        directions = (body_to_ned @ self._fan_body_t).transpose(0, 2, 1).reshape(k * n_fan, 3)
+        mount_ned = body_to_ned @ self._mount_body_m + pos  # (K, 3)
+        origins = np.repeat(mount_ned, n_fan, axis=0)
+        return BeamRays(times_s, origins, directions, self.rays_per_beam)
+
+    def measure(self, rays: BeamRays, hits: RayHits) -> RangeScan:
+        """The reading of every pulse and beam from the world's hits for `rays`.
+
+        Per pulse and beam (the return rule, docs/rangefinder.md): ray hits nearer than
+        `min_range_m` (blanked) or from a ray that started inside an obstacle are discarded; the
+        reading is the nearest hit distance d such that at least `min_return_rays` rays hit
+        within [d, d + return_gate_m]. It then gets Gaussian noise, is clipped to the device's
+        span, quantised to `resolution_m`, and dropped with probability `dropout_rate`.
+        """
+        cfg = self.config
+        k, r = rays.n_pulses, rays.rays_per_beam
+        n = 2 * k  # (pulse, beam) rows; arrays below are (n, R) or (n,) and reshaped at the end
+        dist = np.asarray(hits.distance_m, dtype=float).reshape(n, r)
+        kind = np.asarray(hits.kind).reshape(n * r)
+        inside = np.asarray(hits.started_inside).reshape(n, r)
+
+        truth_range = dist[:, 0].copy()
+        # A ray that started inside a solid keeps the world's kind (the solid it is in).
+        truth_kind = np.where(np.isnan(truth_range) & ~inside[:, 0], _NONE, kind[::r])
+
+        # Usable hits; everything else is +inf, which sorts last and never forms a return.
+        usable = dist >= cfg.min_range_m
+        usable &= dist <= cfg.max_range_m
+        usable &= ~inside
+        d = np.where(usable, dist, np.inf)
+        ret_range, ret_ray = _nearest_significant(d, cfg.min_return_rays, cfg.return_gate_m)
+
+        # Fixed draws per pulse and beam keep the stream aligned whatever was hit.
+        noise = self._rng.standard_normal(n)
+        dropped = self._rng.random(n) < cfg.dropout_rate
+        valid = ret_range <= cfg.max_range_m  # False for +inf: no return
+        valid &= ~dropped
+        reading = noise
+        reading *= cfg.noise_std_m
+        reading += ret_range  # +inf where no return; masked to NaN below
+        np.maximum(reading, cfg.min_range_m, out=reading)
+        np.minimum(reading, cfg.max_range_m, out=reading)
+        reading *= 1.0 / cfg.resolution_m
+        np.rint(reading, out=reading)
+        reading *= cfg.resolution_m
+        reading = np.where(valid, reading, np.nan).reshape(k, 2)
+        ret_kind = np.where(valid, kind[np.arange(0, n * r, r) + ret_ray], _NONE)
+
+        origin = rays.axis_origins_ned_m
+        axis = rays.axis_directions_ned
+        return RangeScan(
+            time_s=rays.time_s,
+            range_m=reading,
+            truth_range_m=truth_range.reshape(k, 2),
+            truth_kind=truth_kind.reshape(k, 2),
+            return_kind=ret_kind.reshape(k, 2),
+            dropped=dropped.reshape(k, 2),
+            beam_origin_ned_m=origin,
+            beam_axis_ned=axis,
+        )
+
+
+def _grid_index_at_or_before(x: float) -> int:
+    """floor(x), but x within `_GRID_SNAP_PERIODS` below an integer counts as that integer."""
+    return math.floor(x + _GRID_SNAP_PERIODS)
+
+
+def _nearest_significant(
+    d: np.ndarray, min_rays: int, gate_m: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per row of `d` (n, R; +inf = no usable hit): the nearest distance that starts a group of
+    at least `min_rays` hits within `gate_m`, and the ray index it came from.
+
+    Returns (n,) distances (+inf if none) and (n,) ray indices (0 if none).
+    """
+    rows = np.arange(d.shape[0])
+    if min_rays == 1:  # Gazebo's range sensor: the nearest hit of any ray
+        ray = d.argmin(axis=1)
+        return d[rows, ray], ray
+    order = d.argsort(axis=1)
+    ds = d[rows[:, None], order]
+    n_start = d.shape[1] - min_rays + 1
+    # Sorted, so hit i starts a significant return iff hit i + min_rays - 1 is within the gate.
+    lead, tail = ds[:, :n_start], ds[:, min_rays - 1 :]
+    significant = np.isfinite(tail) & (tail <= lead + gate_m)
+    first = significant.argmax(axis=1)  # 0 when none: masked to +inf below
+    dist = np.where(significant[rows, first], lead[rows, first], np.inf)
+    return dist, order[rows, first]
+
+
+def _beam_fan_body(cfg: RangefinderConfig) -> np.ndarray:
+    """(2 * R, 3) unit ray directions in the body frame: per beam, the axis then a ring.
+
+    Each beam's axis lies in the wing plane (z_body = 0) at -alpha/2 (left) and +alpha/2
+    (right) from the nose. The ring's R - 1 rays sit on the footprint's edge, at half the full
+    divergence angle from the axis, evenly spaced in azimuth starting from body-down.
+    """
+    half_alpha = math.radians(cfg.alpha_deg) / 2.0
+    half_div = cfg.divergence_mrad * 1e-3 / 2.0
+    n_ring = cfg.divergence_rays - 1
+    rays = []
+    for side in (-1.0, 1.0):  # Beam.LEFT, Beam.RIGHT
+        axis = np.array([math.cos(half_alpha), side * math.sin(half_alpha), 0.0])
+        down = np.array([0.0, 0.0, 1.0])  # perpendicular to an axis in the wing plane
+        across = np.cross(axis, down)
+        rays.append(axis)
+        for i in range(n_ring):
+            az = 2.0 * math.pi * i / n_ring
+            offset = math.cos(az) * down + math.sin(az) * across
+            rays.append(math.cos(half_div) * axis + math.sin(half_div) * offset)
+    return np.array(rays)
