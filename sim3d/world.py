@@ -1,0 +1,348 @@
+"""The physical world the MAV flies in: a city's meshes in PyBullet, queried by rays and spheres.
+
+The only module that imports pybullet. Geometry lives in ENU (x east, y north, z up) as PyBullet
+does; every public method takes and returns NED (see `sim3d.frames`), converting in one place.
+
+Each obstacle kind is loaded as static concave triangle meshes (`GEOM_FORCE_CONCAVE_TRIMESH`
+and explicit triangle indices: a mesh given without indices, or loaded from a file without the
+flag, becomes its convex hull, which fills the streets). A kind whose mesh exceeds
+PyBullet's per-shape limits is split into a few spatially compact bodies. The ground is an
+infinite plane at z = 0.
+
+**Inside a solid.** Bullet's ray test does not cull back faces, so a ray that starts inside a
+building reports the wall it exits through. We detect containment ourselves by ray parity: a
+point is inside a kind's solids if a ray from it (nearly straight up, slanted to miss roof
+diagonals) crosses that kind's surfaces an odd number of times. This needs each kind's mesh to
+be closed solids that neither overlap nor touch (the city generators guarantee a gap); points
+below z = 0 are inside the ground.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from types import TracebackType
+
+import numpy as np
+import pybullet
+import trimesh
+
+from sim3d.cities.model import ObstacleKind
+from sim3d.frames import ned_to_enu
+
+# PyBullet's limit on one rayTestBatch call. pybullet.MAX_RAY_INTERSECTION_BATCH_SIZE says
+# 16384, but a batch of exactly 16384 silently returns 16383 results (pybullet 3.2.7), so the
+# usable size is one less.
+MAX_RAYS_PER_BATCH = 16383
+_THREADED_BATCH_MIN = 100
+# PyBullet refuses meshes over 131072 vertices / ~500k indices per collision shape; keep margin.
+_MAX_VERTICES_PER_SHAPE = 100_000
+_MAX_FACES_PER_SHAPE = 100_000
+# Parity rays: almost vertical (a vertical ray through a square roof's centre lies on the
+# triangulation's diagonal, where a hit may count twice); the slant is irrational-ish on purpose.
+_PARITY_DIR_ENU = np.array([0.0123456, 0.0265432, 1.0]) / np.linalg.norm([0.0123456, 0.0265432, 1])
+_PARITY_STEP_M = 1e-4  # step past each crossing; solids of one kind are kept further apart
+_PARITY_MAX_CROSSINGS = 64
+# Sphere used to measure point clearance with getClosestPoints (its radius is added back).
+_PROBE_RADIUS_M = 0.01
+# Clearance search radii, tried in turn: small queries touch few triangles, and most points
+# the MAV visits are either near something or far from everything.
+_CLEARANCE_STEPS_M = (4.0, 16.0, 64.0)
+
+
+@dataclass(frozen=True)
+class RayHits:
+    """Results of `World.cast_rays`, one entry per ray.
+
+    distance_m: (N,) float, metres along the ray to the first surface; NaN on a miss within
+        range or when the ray starts inside a solid.
+    kind: (N,) int8 `ObstacleKind` values: what was hit (NONE on a miss), or the solid the ray
+        started inside.
+    started_inside: (N,) bool, the ray's origin is inside a solid (including below the ground).
+    """
+
+    distance_m: np.ndarray
+    kind: np.ndarray
+    started_inside: np.ndarray
+
+
+class World:
+    """A PyBullet DIRECT client holding a static city. Use as a context manager or `close()`."""
+
+    def __init__(self, meshes_enu: Mapping[ObstacleKind, trimesh.Trimesh], ground: bool = True):
+        """Load `meshes_enu` (ENU metres, one mesh per kind; empty meshes are skipped).
+
+        GROUND and NONE may not be keys: the ground is the plane added when `ground` is true.
+        """
+        self._client = pybullet.connect(pybullet.DIRECT)
+        self._bodies: list[tuple[int, ObstacleKind]] = []
+        self._spheres: dict[float, int] = {}
+        top_m = 0.0
+        try:
+            for kind, mesh in meshes_enu.items():
+                kind = ObstacleKind(kind)
+                if kind in (ObstacleKind.NONE, ObstacleKind.GROUND):
+                    raise ValueError(f"meshes_enu key {kind.name}: the ground is added by World")
+                if len(mesh.faces) == 0:
+                    continue
+                top_m = max(top_m, float(mesh.bounds[1, 2]))
+                for vertices, faces in _chunks(mesh):
+                    self._bodies.append((self._add_static_mesh(vertices, faces), kind))
+            if ground:
+                plane = pybullet.createCollisionShape(
+                    pybullet.GEOM_PLANE, physicsClientId=self._client
+                )
+                body = pybullet.createMultiBody(0.0, plane, physicsClientId=self._client)
+                self._bodies.append((body, ObstacleKind.GROUND))
+        except BaseException:
+            self.close()
+            raise
+        # Lookup table body id -> kind, with slot 0 for "no body" (PyBullet's id -1).
+        lut = np.zeros(max((b for b, _ in self._bodies), default=-1) + 2, dtype=np.int8)
+        for body, kind in self._bodies:
+            lut[body + 1] = kind
+        self._kind_of_body = lut
+        self._solid_bodies = [(b, k) for b, k in self._bodies if k != ObstacleKind.GROUND]
+        self._solid_kinds = sorted({k for _, k in self._solid_bodies})
+        self._top_m = top_m + 1.0
+
+    @classmethod
+    def from_city(cls, city) -> World:
+        """The world of a generated `sim3d.cities.City` (its `meshes_enu`), with the ground."""
+        return cls(city.meshes_enu, ground=True)
+
+    def _add_static_mesh(self, vertices: np.ndarray, faces: np.ndarray) -> int:
+        shape = pybullet.createCollisionShape(
+            pybullet.GEOM_MESH,
+            vertices=vertices.tolist(),
+            indices=faces.ravel().tolist(),
+            flags=pybullet.GEOM_FORCE_CONCAVE_TRIMESH,
+            physicsClientId=self._client,
+        )
+        if shape < 0:
+            raise RuntimeError("pybullet could not create a mesh collision shape")
+        return pybullet.createMultiBody(0.0, shape, physicsClientId=self._client)
+
+    # -- rays ---------------------------------------------------------------------------------
+
+    def cast_rays(
+        self, origins_ned_m: np.ndarray, directions_ned: np.ndarray, max_range_m: float
+    ) -> RayHits:
+        """Cast N rays: origins (N, 3) NED metres, unit directions (N, 3) NED, up to max_range_m."""
+        origins = np.atleast_2d(np.asarray(origins_ned_m, dtype=float))
+        directions = np.atleast_2d(np.asarray(directions_ned, dtype=float))
+        if origins.shape != directions.shape or origins.shape[-1] != 3:
+            raise ValueError(
+                f"origins {origins.shape} and directions {directions.shape}: expected (N, 3) both"
+            )
+        if not max_range_m > 0.0:
+            raise ValueError(f"max_range_m = {max_range_m}: expected > 0")
+        norms = np.linalg.norm(directions, axis=1)
+        if np.any(np.abs(norms - 1.0) > 1e-6):
+            raise ValueError("directions_ned: expected unit vectors")
+        from_enu = ned_to_enu(origins)
+        to_enu = from_enu + ned_to_enu(directions) * max_range_m
+        body, fraction = self._ray_batch(from_enu, to_enu)
+        hit = body >= 0
+        distance = np.where(hit, fraction * max_range_m, np.nan)
+        kind = self._kind_of_body[body + 1]
+
+        inside_kind = self._inside_kinds(from_enu)
+        inside = inside_kind != ObstacleKind.NONE
+        if np.any(inside):
+            distance[inside] = np.nan
+            kind = np.where(inside, inside_kind, kind).astype(np.int8)
+        return RayHits(distance_m=distance, kind=kind, started_inside=inside)
+
+    def _ray_batch(self, from_enu: np.ndarray, to_enu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Raw rayTestBatch in ENU: (hit body id or -1, hit fraction), split into legal batches."""
+        n = len(from_enu)
+        body = np.empty(n, dtype=np.int64)
+        fraction = np.empty(n, dtype=float)
+        for start in range(0, n, MAX_RAYS_PER_BATCH):
+            stop = min(start + MAX_RAYS_PER_BATCH, n)
+            results = pybullet.rayTestBatch(
+                from_enu[start:stop].tolist(),
+                to_enu[start:stop].tolist(),
+                # Bullet's threads pay off only for large batches (measured: 200 rays 200 -> 140
+                # us on 2 cores; 20 rays no gain).
+                numThreads=0 if stop - start >= _THREADED_BATCH_MIN else 1,
+                physicsClientId=self._client,
+            )
+            body[start:stop] = [r[0] for r in results]
+            fraction[start:stop] = [r[2] for r in results]
+        return body, fraction
+
+    # -- containment --------------------------------------------------------------------------
+
+    def _inside_kinds(self, points_enu: np.ndarray) -> np.ndarray:
+        """(N,) int8 kind of the solid containing each ENU point (NONE if free), by ray parity."""
+        # Rays of one scan share an origin: test each distinct point once (np.unique with
+        # axis=0 costs ~60 us, so the all-equal case, one sensor scan, takes a scalar shortcut).
+        if np.all(points_enu == points_enu[0]):
+            return np.full(len(points_enu), self._inside_kind(points_enu[0]), dtype=np.int8)
+        result = np.zeros(len(points_enu), dtype=np.int8)
+        result[points_enu[:, 2] < 0.0] = ObstacleKind.GROUND
+        unique, inverse = np.unique(points_enu, axis=0, return_inverse=True)
+        above = unique[:, 2] >= 0.0
+        if not self._solid_bodies or not np.any(above):
+            return result
+        idx = np.flatnonzero(above)
+        start = unique[idx]
+        # Ray long enough to leave every solid: up to the top of the tallest mesh.
+        length = np.maximum(self._top_m - start[:, 2], 0.0) / _PARITY_DIR_ENU[2] + 1.0
+        end = start + length[:, None] * _PARITY_DIR_ENU
+        crossings = np.zeros((len(idx), len(self._kind_of_body)), dtype=np.int32)
+        active = np.arange(len(idx))
+        for _ in range(_PARITY_MAX_CROSSINGS):
+            body, fraction = self._ray_batch(start[active], end[active])
+            hit = body >= 0
+            if not np.any(hit):
+                break
+            active, body, fraction = active[hit], body[hit], fraction[hit]
+            crossings[active, body + 1] += 1
+            seg = end[active] - start[active]
+            start[active] = (
+                start[active] + seg * fraction[:, None] + _PARITY_DIR_ENU * _PARITY_STEP_M
+            )
+        inside_unique = np.zeros(len(unique), dtype=np.int8)
+        for kind in self._solid_kinds:
+            cols = [b + 1 for b, k in self._solid_bodies if k == kind]
+            odd = crossings[:, cols].sum(axis=1) % 2 == 1
+            inside_unique[idx[odd & (inside_unique[idx] == 0)]] = kind
+        found = inside_unique[inverse.ravel()]
+        return np.where(result != 0, result, found).astype(np.int8)
+
+    def _inside_kind(self, point_enu: np.ndarray) -> ObstacleKind:
+        """`_inside_kinds` for one point, in scalar Python (a one-ray batch costs ~1.5 us)."""
+        x, y, z = (float(c) for c in point_enu)
+        if z < 0.0:
+            return ObstacleKind.GROUND
+        if not self._solid_bodies:
+            return ObstacleKind.NONE
+        dx, dy, dz = (float(c) for c in _PARITY_DIR_ENU)
+        length = max(self._top_m - z, 0.0) / dz + 1.0
+        end = [x + dx * length, y + dy * length, z + dz * length]
+        crossings: dict[int, int] = {}
+        for _ in range(_PARITY_MAX_CROSSINGS):
+            body, _link, _fraction, hit, _normal = pybullet.rayTestBatch(
+                [[x, y, z]], [end], physicsClientId=self._client
+            )[0]
+            if body < 0:
+                break
+            crossings[body] = crossings.get(body, 0) + 1
+            x, y, z = (
+                hit[0] + dx * _PARITY_STEP_M,
+                hit[1] + dy * _PARITY_STEP_M,
+                hit[2] + dz * _PARITY_STEP_M,
+            )
+        for kind in self._solid_kinds:
+            if sum(n for b, n in crossings.items() if self._kind_of_body[b + 1] == kind) % 2:
+                return kind
+        return ObstacleKind.NONE
+
+    # -- spheres ------------------------------------------------------------------------------
+
+    def _closest_m(self, point_enu: np.ndarray, radius_m: float, search_m: float):
+        """Smallest signed surface distance to the sphere and its kind, among solid bodies."""
+        best, best_kind = np.inf, ObstacleKind.NONE
+        shape = self._sphere(radius_m)
+        for body, kind in self._solid_bodies:
+            points = pybullet.getClosestPoints(
+                bodyA=-1,
+                bodyB=body,
+                distance=search_m,
+                collisionShapeA=shape,
+                collisionShapePositionA=point_enu.tolist(),
+                physicsClientId=self._client,
+            )
+            for p in points:
+                if p[8] < best:
+                    best, best_kind = p[8], kind
+        return best, best_kind
+
+    def _sphere(self, radius_m: float) -> int:
+        """A sphere collision shape of this radius, created once (PyBullet cannot free shapes)."""
+        shape = self._spheres.get(radius_m)
+        if shape is None:
+            shape = pybullet.createCollisionShape(
+                pybullet.GEOM_SPHERE, radius=radius_m, physicsClientId=self._client
+            )
+            self._spheres[radius_m] = shape
+        return shape
+
+    def clearance_m(self, point_ned_m: np.ndarray, max_distance_m: float = 100.0) -> float:
+        """Distance (m) from a NED point to the nearest building, clutter or wall surface.
+
+        The ground does not count. 0.0 inside a solid; inf if nothing within max_distance_m.
+        """
+        point_enu = ned_to_enu(np.asarray(point_ned_m, dtype=float).reshape(3))
+        if self._inside_kind(point_enu) not in (ObstacleKind.NONE, ObstacleKind.GROUND):
+            return 0.0
+        steps = [s for s in _CLEARANCE_STEPS_M if s < max_distance_m] + [max_distance_m]
+        for search_m in steps:
+            distance, _ = self._closest_m(point_enu, _PROBE_RADIUS_M, search_m)
+            if distance <= search_m:
+                return max(float(distance) + _PROBE_RADIUS_M, 0.0)
+        return float("inf")
+
+    def collision(self, point_ned_m: np.ndarray, radius_m: float) -> ObstacleKind:
+        """What a sphere of radius_m at a NED point touches: NONE if free, GROUND at/below z=0.
+
+        A solid touched by the sphere's surface or containing its centre counts; if several,
+        the most deeply penetrated one is reported, and the ground only if nothing else is hit.
+        """
+        if not radius_m > 0.0:
+            raise ValueError(f"radius_m = {radius_m}: expected > 0")
+        point_enu = ned_to_enu(np.asarray(point_ned_m, dtype=float).reshape(3))
+        inside = self._inside_kind(point_enu)
+        if inside not in (ObstacleKind.NONE, ObstacleKind.GROUND):
+            return inside
+        distance, kind = self._closest_m(point_enu, radius_m, 0.0)
+        if distance <= 0.0:
+            return kind
+        has_ground = any(k == ObstacleKind.GROUND for _, k in self._bodies)
+        if has_ground and point_enu[2] <= radius_m:
+            return ObstacleKind.GROUND
+        return ObstacleKind.NONE
+
+    # -- lifetime -----------------------------------------------------------------------------
+
+    def close(self) -> None:
+        """Disconnect the PyBullet client (idempotent)."""
+        if getattr(self, "_client", -1) >= 0:
+            with contextlib.suppress(pybullet.error):  # already gone
+                pybullet.disconnect(physicsClientId=self._client)
+            self._client = -1
+
+    def __enter__(self) -> World:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+def _chunks(mesh: trimesh.Trimesh):
+    """Yield (vertices, faces) pieces of `mesh` small enough for one PyBullet shape.
+
+    Faces are ordered by a coarse east/north cell of their centroid so each piece is spatially
+    compact (a compact piece keeps the broadphase useful).
+    """
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    faces = np.asarray(mesh.faces, dtype=np.int64)
+    if len(vertices) <= _MAX_VERTICES_PER_SHAPE and len(faces) <= _MAX_FACES_PER_SHAPE:
+        yield vertices, faces
+        return
+    cell = np.floor(vertices[faces].mean(axis=1)[:, :2] / 100.0).astype(np.int64)
+    order = np.lexsort((cell[:, 1], cell[:, 0]))
+    per_chunk = min(_MAX_FACES_PER_SHAPE, _MAX_VERTICES_PER_SHAPE // 3)
+    for start in range(0, len(order), per_chunk):
+        sub = faces[order[start : start + per_chunk]]
+        used, remapped = np.unique(sub, return_inverse=True)
+        yield vertices[used], remapped.reshape(sub.shape)

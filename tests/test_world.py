@@ -1,0 +1,221 @@
+"""Exact-geometry tests of sim3d.world: rays, containment, clearance and collision."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from sim3d.cities.model import ObstacleKind
+
+import sim3d.world as world_module
+from sim3d.world import World
+
+
+def box_enu(east: tuple[float, float], north: tuple[float, float], up: tuple[float, float]):
+    """Axis-aligned box between the given ENU bounds (metres)."""
+    lo = np.array([east[0], north[0], up[0]])
+    hi = np.array([east[1], north[1], up[1]])
+    box = trimesh.creation.box(extents=hi - lo)
+    box.apply_translation((lo + hi) / 2.0)
+    return box
+
+
+def two_blocks_with_street():
+    """Two 40 m tall blocks, east 0..20 and 40..60, north 0..100: a 20 m street between."""
+    return trimesh.util.concatenate(
+        [box_enu((0, 20), (0, 100), (0, 40)), box_enu((40, 60), (0, 100), (0, 40))]
+    )
+
+
+@pytest.fixture(scope="module")
+def street_world():
+    with World({ObstacleKind.BUILDING: two_blocks_with_street()}) as world:
+        yield world
+
+
+def test_ray_down_an_empty_street_misses(street_world):
+    # Along the street's centre line (east 30), at 20 m altitude, northward through the city.
+    hits = street_world.cast_rays(np.array([[-10.0, 30.0, -20.0]]), np.array([[1.0, 0, 0]]), 200.0)
+    assert np.isnan(hits.distance_m[0])
+    assert hits.kind[0] == ObstacleKind.NONE
+    assert not hits.started_inside[0]
+
+
+def test_ray_across_the_street_lands_on_the_facade_within_a_millimetre(street_world):
+    # From the street centre east: the eastern block's west face is at east = 40.
+    hits = street_world.cast_rays(np.array([[50.0, 30.0, -20.0]]), np.array([[0, 1.0, 0]]), 200.0)
+    assert hits.distance_m[0] == pytest.approx(10.0, abs=1e-3)
+    assert hits.kind[0] == ObstacleKind.BUILDING
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    north=st.floats(5.0, 95.0),
+    up=st.floats(1.0, 39.0),
+    elevation_deg=st.floats(-60.0, 60.0),
+    azimuth_deg=st.floats(-60.0, 60.0),
+)
+def test_oblique_rays_land_on_the_face_within_a_millimetre(
+    street_world, north, up, elevation_deg, azimuth_deg
+):
+    # From the street centre (east 30) toward the eastern block's face at east = 40.
+    el, az = np.radians(elevation_deg), np.radians(azimuth_deg)
+    d_ned = np.array([np.sin(az) * np.cos(el), np.cos(az) * np.cos(el), -np.sin(el)])
+    origin = np.array([north, 30.0, -up])
+    hits = street_world.cast_rays(origin[None], d_ned[None], 500.0)
+    end = origin + 10.0 / d_ned[1] * d_ned  # where the ray meets the plane east = 40
+    hits_face = 0.0 <= end[0] <= 100.0 and 0.0 <= -end[2] <= 40.0
+    if hits_face:
+        assert hits.distance_m[0] == pytest.approx(10.0 / d_ned[1], abs=1e-3)
+        assert hits.kind[0] == ObstacleKind.BUILDING
+    elif -end[2] < 0.0:
+        assert hits.kind[0] == ObstacleKind.GROUND
+
+
+def test_rays_hit_the_ground_at_its_true_distance(street_world):
+    # 45 degrees down from 20 m altitude: the ground is 20 * sqrt(2) away.
+    d = np.array([[1.0, 0.0, 1.0]]) / np.sqrt(2.0)
+    hits = street_world.cast_rays(np.array([[-50.0, 30.0, -20.0]]), d, 100.0)
+    assert hits.distance_m[0] == pytest.approx(20.0 * np.sqrt(2.0), abs=1e-3)
+    assert hits.kind[0] == ObstacleKind.GROUND
+
+
+def test_ray_beyond_range_misses(street_world):
+    hits = street_world.cast_rays(np.array([[50.0, 30.0, -20.0]]), np.array([[0, 1.0, 0]]), 9.99)
+    assert np.isnan(hits.distance_m[0]) and hits.kind[0] == ObstacleKind.NONE
+
+
+def test_rays_starting_inside_a_building_are_reported_not_hit_at_zero(street_world):
+    # Inside the western block, including its exact centre (on the roof's diagonal, in plan).
+    origins = np.array([[50.0, 10.0, -20.0], [50.0, 10.0, -20.0], [37.0, 3.0, -39.5]])
+    dirs = np.array([[0, 1.0, 0], [0, -1.0, 0], [0, 0, -1.0]])
+    hits = street_world.cast_rays(origins, dirs, 200.0)
+    assert hits.started_inside.all()
+    assert np.isnan(hits.distance_m).all()
+    assert (hits.kind == ObstacleKind.BUILDING).all()
+
+
+def test_mixed_origins_inside_and_outside_are_told_apart(street_world):
+    origins = np.array(
+        [
+            [50.0, 10.0, -20.0],  # inside west block
+            [50.0, 30.0, -20.0],  # street
+            [50.0, 50.0, -39.9],  # inside east block, just under the roof
+            [50.0, 50.0, -40.1],  # just above the east block's roof
+            [50.0, 30.0, 5.0],  # underground
+        ]
+    )
+    dirs = np.tile([[0.0, 1.0, 0.0]], (5, 1))
+    hits = street_world.cast_rays(origins, dirs, 200.0)
+    assert hits.started_inside.tolist() == [True, False, True, False, True]
+    assert hits.kind.tolist() == [2, 2, 2, 0, 1]
+    assert hits.distance_m[1] == pytest.approx(10.0, abs=1e-3)
+
+
+def test_batches_over_pybullets_limit_are_split(street_world):
+    # Rays from the street east toward the face at east = 40, from distinct origins, so the
+    # expected distance of every ray is known: a mis-joined batch would shift the values.
+    n = 2 * 16384 + 123  # pybullet's advertised limit is 16384
+    rng = np.random.default_rng(7)
+    east = rng.uniform(21.0, 39.0, n)
+    origins = np.c_[rng.uniform(1.0, 99.0, n), east, -rng.uniform(1.0, 39.0, n)]
+    dirs = np.tile([[0.0, 1.0, 0.0]], (n, 1))
+    hits = street_world.cast_rays(origins, dirs, 100.0)
+    np.testing.assert_allclose(hits.distance_m, 40.0 - east, atol=1e-3)
+    assert (hits.kind == ObstacleKind.BUILDING).all()
+
+
+def test_kinds_are_reported_per_mesh():
+    meshes = {
+        ObstacleKind.BUILDING: box_enu((10, 20), (-5, 5), (0, 30)),
+        ObstacleKind.CLUTTER: box_enu((-5, 5), (10, 11), (0, 30)),
+        ObstacleKind.WALL: box_enu((-5, 5), (-21, -20), (0, 30)),
+    }
+    with World(meshes) as world:
+        origin = np.tile([[0.0, 0.0, -10.0]], (4, 1))
+        dirs = np.array([[0, 1.0, 0], [1.0, 0, 0], [-1.0, 0, 0], [0, -1.0, 0]])
+        hits = world.cast_rays(origin, dirs, 100.0)
+    assert hits.kind.tolist() == [
+        ObstacleKind.BUILDING,
+        ObstacleKind.CLUTTER,
+        ObstacleKind.WALL,
+        ObstacleKind.NONE,
+    ]
+    np.testing.assert_allclose(hits.distance_m[:3], [10.0, 10.0, 20.0], atol=1e-3)
+
+
+def test_clearance_is_the_distance_to_the_nearest_face(street_world):
+    assert street_world.clearance_m(np.array([50.0, 30.0, -20.0])) == pytest.approx(10, abs=1e-3)
+    assert street_world.clearance_m(np.array([50.0, 23.0, -20.0])) == pytest.approx(3, abs=1e-3)
+    # Above a roof: vertical distance. The ground (2 m below) does not count.
+    assert street_world.clearance_m(np.array([50.0, 10.0, -45.0])) == pytest.approx(5, abs=1e-3)
+    assert street_world.clearance_m(np.array([50.0, 30.0, -2.0])) == pytest.approx(10, abs=1e-3)
+    # Off a corner: Euclidean distance to the edge.
+    corner = street_world.clearance_m(np.array([103.0, 24.0, -20.0]))
+    assert corner == pytest.approx(5.0, abs=1e-3)
+
+
+def test_clearance_inside_is_zero_and_far_away_is_inf(street_world):
+    assert street_world.clearance_m(np.array([50.0, 10.0, -20.0])) == 0.0
+    assert street_world.clearance_m(np.array([500.0, 30.0, -20.0]), 100.0) == float("inf")
+    far = street_world.clearance_m(np.array([300.0, 30.0, -20.0]), 250.0)
+    assert far == pytest.approx(np.hypot(200.0, 10.0), abs=1e-2)
+
+
+def test_collision_of_a_sphere(street_world):
+    assert street_world.collision(np.array([50.0, 30.0, -20.0]), 9.9) == ObstacleKind.NONE
+    assert street_world.collision(np.array([50.0, 30.0, -20.0]), 10.1) == ObstacleKind.BUILDING
+    # Wholly inside a block, touching no face: still a collision.
+    assert street_world.collision(np.array([50.0, 10.0, -20.0]), 0.5) == ObstacleKind.BUILDING
+    assert street_world.collision(np.array([50.0, 30.0, -0.4]), 0.5) == ObstacleKind.GROUND
+    assert street_world.collision(np.array([50.0, 30.0, -0.6]), 0.5) == ObstacleKind.NONE
+
+
+def test_a_mesh_too_big_for_one_pybullet_shape_is_split_and_still_exact(monkeypatch):
+    # 3000 boxes (36000 faces) exceed a (lowered) per-shape budget; containment sums over
+    # the pieces, which split some boxes between bodies.
+    monkeypatch.setattr(world_module, "_MAX_FACES_PER_SHAPE", 5000)
+    boxes = [
+        box_enu((i * 4.0, i * 4.0 + 2.0), (j * 4.0, j * 4.0 + 2.0), (0, 10))
+        for i in range(60)
+        for j in range(50)
+    ]
+    with World({ObstacleKind.BUILDING: trimesh.util.concatenate(boxes)}) as world:
+        assert len(world._solid_bodies) >= 8
+        # Points inside boxes near chunk seams and in the gaps between them.
+        # Points along east = 101 (inside box column 25), in boxes and in the gaps between,
+        # looking north: from a gap the next box is 1.5 m away.
+        north = np.arange(0.5, 190.0, 2.0)
+        points = np.c_[north, np.full_like(north, 101.0), np.full_like(north, -5.0)]
+        hits = world.cast_rays(points, np.tile([[1.0, 0.0, 0.0]], (len(north), 1)), 10.0)
+        expect_inside = (north % 4.0) < 2.0
+        assert hits.started_inside.tolist() == expect_inside.tolist()
+        np.testing.assert_allclose(hits.distance_m[~expect_inside], 1.5, atol=1e-3)
+        # The scalar path (one origin) agrees with the batched one.
+        for p, inside in zip(points[:20], expect_inside[:20], strict=True):
+            assert (
+                world.cast_rays(p[None], np.array([[1.0, 0, 0]]), 10.0).started_inside[0] == inside
+            )
+
+
+def test_worlds_are_independent_clients():
+    a = World({ObstacleKind.BUILDING: box_enu((10, 20), (-5, 5), (0, 30))})
+    b = World({}, ground=False)
+    origin, d = np.array([[0.0, 0.0, -10.0]]), np.array([[0.0, 1.0, 0.0]])
+    assert a.cast_rays(origin, d, 50.0).distance_m[0] == pytest.approx(10.0, abs=1e-3)
+    assert np.isnan(b.cast_rays(origin, d, 50.0).distance_m[0])
+    b.close()
+    b.close()  # idempotent
+    assert a.cast_rays(origin, d, 50.0).distance_m[0] == pytest.approx(10.0, abs=1e-3)
+    a.close()
+
+
+def test_bad_inputs_are_refused(street_world):
+    with pytest.raises(ValueError, match="unit"):
+        street_world.cast_rays(np.zeros((1, 3)), np.array([[2.0, 0, 0]]), 10.0)
+    with pytest.raises(ValueError, match=r"\(N, 3\)"):
+        street_world.cast_rays(np.zeros((2, 3)), np.array([[1.0, 0, 0]]), 10.0)
+    with pytest.raises(ValueError, match="GROUND"):
+        World({ObstacleKind.GROUND: box_enu((0, 1), (0, 1), (0, 1))})
