@@ -124,6 +124,7 @@ class GuidanceConfig:
     alpha_deg: float = 40.0  # V gap between the beams; paper's simulations used 40 deg
     d_safe_m: float = 50.0  # paper: D_safe = 50 m
     rate_weight_s: float = 1.0  # w in PID input E + w dD/dt; the paper adds them, w = 1 s
+    rate_deadband_mps: float = 0.0  # closing slower than this is ignored; 0 = the paper
     bank_limit_rad: float = math.radians(30.0)  # limit of the final roll command
     avoidance_pid: PIDConfig = field(
         default_factory=lambda: PIDConfig(kp=0.02, output_limit=math.radians(30.0))
@@ -150,7 +151,7 @@ class GuidanceConfig:
         for name in ("d_safe_m", "acceptance_radius_m", "airspeed_cmd_mps"):
             v = getattr(self, name)
             _check(_finite(v) and v > 0.0, name, v, "a finite number > 0")
-        for name in ("rate_weight_s", "ground_margin_m"):
+        for name in ("rate_weight_s", "rate_deadband_mps", "ground_margin_m"):
             v = getattr(self, name)
             _check(_finite(v) and v >= 0.0, name, v, "a finite number >= 0")
         _check(

@@ -34,7 +34,6 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 from .config import FilterConfig
 
@@ -89,6 +88,9 @@ class FilterpyKalmanCore:
     __slots__ = ("_f", "_kf", "_q", "rate_var0")
 
     def __init__(self, cfg: FilterConfig) -> None:
+        # Imported here: filterpy (with scipy) takes ~0.5 s to import, the fast core needs none.
+        from filterpy.kalman import KalmanFilter
+
         self._q = cfg.accel_psd_m2ps3
         self.rate_var0 = cfg.initial_rate_sigma_mps**2
         kf = KalmanFilter(dim_x=2, dim_z=1)
@@ -107,7 +109,7 @@ class FilterpyKalmanCore:
         return float(self._kf.x[1, 0])
 
     @property
-    def filter(self) -> KalmanFilter:
+    def filter(self):  # filterpy.kalman.KalmanFilter
         """The underlying filterpy object (for inspection in tests)."""
         return self._kf
 

@@ -1,0 +1,144 @@
+"""Signal conditioning after the filter: paper eqs. 2-5, per beam, on floats.
+
+Frames: body x forward, y right wing, z down; the *level* frame is the body frame rotated by
+roll and pitch only (heading-free, z down), so its z is the depth below the aircraft.
+Beam sides: ``LEFT = -1`` (y_b < 0), ``RIGHT = +1`` (y_b > 0).
+
+Everything here is linear in the range D: the hit point is D times a unit vector fixed by
+alpha, roll and pitch, so the horizontal distance is ``D * horizontal_scale(...)``.
+"""
+
+from __future__ import annotations
+
+import math
+
+LEFT = -1
+RIGHT = 1
+INF = math.inf
+
+
+def body_hit_point(range_m: float, alpha_rad: float, side: int) -> tuple[float, float]:
+    """Eq. 2: the hit point (x_b, y_b) m in the body frame (z_b = 0, beams in the wing plane)."""
+    half = 0.5 * alpha_rad
+    return math.cos(half) * range_m, side * math.sin(half) * range_m
+
+
+def body_to_level(
+    x_b: float, y_b: float, roll_rad: float, pitch_rad: float
+) -> tuple[float, float, float]:
+    """Eq. 3, read as NOTES.md says: (x_h, y_h, z_h) = R_y(pitch) @ R_x(roll) @ (x_b, y_b, 0).
+
+    The paper's printed eq. 3 multiplies the transposed matrices (the NED-to-body direction);
+    this is the body-to-level rotation. z_h is positive below the aircraft (z down), so rolling
+    right (roll > 0) dips the right beam and pitching up (pitch > 0) lifts both.
+    """
+    sp, cp = math.sin(roll_rad), math.cos(roll_rad)
+    st, ct = math.sin(pitch_rad), math.cos(pitch_rad)
+    return x_b * ct + y_b * sp * st, y_b * cp, -x_b * st + y_b * sp * ct
+
+
+def horizontal_distance(x_h: float, y_h: float) -> float:
+    """Eq. 4: D_ned = sqrt(x_h^2 + y_h^2), the hit point's horizontal distance, m."""
+    return math.hypot(x_h, y_h)
+
+
+def horizontal_scale(alpha_rad: float, side: int, roll_rad: float, pitch_rad: float) -> float:
+    """Horizontal distance per metre of range along the beam (<= 1; 1 when level)."""
+    x_b, y_b = body_hit_point(1.0, alpha_rad, side)
+    x_h, y_h, _ = body_to_level(x_b, y_b, roll_rad, pitch_rad)
+    return math.hypot(x_h, y_h)
+
+
+def is_ground_return(depth_m: float, height_agl_m: float, margin_m: float) -> bool:
+    """A hit whose depth below the aircraft (z_h, m) reaches height AGL minus a margin.
+
+    Such a hit is the street, not a wall (NOTES.md, "what 3D adds"). An unknown height
+    (NaN) rejects nothing.
+    """
+    return depth_m >= height_agl_m - margin_m
+
+
+def saturate(
+    distance_m: float, rate_mps: float, d_safe_m: float, rate_deadband_mps: float = 0.0
+) -> tuple[float, float]:
+    """Eq. 5: (E, kept rate). E = D - D_safe where negative, else 0; the rate only if closing.
+
+    Closing means rate < -rate_deadband_mps (the paper: deadband 0, any negative rate).
+    """
+    e = distance_m - d_safe_m
+    return (e if e < 0.0 else 0.0), (rate_mps if rate_mps < -rate_deadband_mps else 0.0)
+
+
+def pid_input(error_m: float, rate_mps: float, rate_weight_s: float) -> float:
+    """The PID input E + w * dD/dt, m (the paper adds them with w = 1 s)."""
+    return error_m + rate_weight_s * rate_mps
+
+
+class BeamConditioner:
+    """Eqs. 2-5 for one beam, remembering the last attitude for the rate's tilt term.
+
+    `condition` returns the tuple (x_h m, y_h m, z_h m, D_ned m, ground, obstacle distance m,
+    rate of approach m/s, E m, PID input m); the obstacle distance is D_ned, or inf for no
+    obstacle or a ground return. Switches: `transform_enabled` False uses the range as if
+    level (the paper's 2D simplification: D_ned = range, z_h = 0, no ground rejection);
+    `attitude_rate_term` adds D * d(scale)/dt to the rate, so the rate of D_ned is that of the
+    horizontal distance, not of the slant range that the beam's tilt also changes.
+    """
+
+    def __init__(
+        self,
+        side: int,
+        alpha_rad: float,
+        d_safe_m: float,
+        rate_weight_s: float,
+        ground_margin_m: float,
+        transform_enabled: bool = True,
+        attitude_rate_term: bool = True,
+        rate_deadband_mps: float = 0.0,
+    ) -> None:
+        if side not in (LEFT, RIGHT):
+            raise ValueError(f"side = {side!r}: expected LEFT (-1) or RIGHT (+1)")
+        self.side = side
+        self.alpha_rad = alpha_rad
+        self.d_safe_m = d_safe_m
+        self.rate_weight_s = rate_weight_s
+        self.ground_margin_m = ground_margin_m
+        self.transform_enabled = transform_enabled
+        self.attitude_rate_term = attitude_rate_term
+        self.rate_deadband_mps = rate_deadband_mps
+        self._x_b, self._y_b = body_hit_point(1.0, alpha_rad, side)
+        self.reset()
+
+    def reset(self) -> None:
+        self._scale_prev: float | None = None
+
+    def condition(
+        self,
+        range_m: float,
+        range_rate_mps: float,
+        roll_rad: float,
+        pitch_rad: float,
+        height_agl_m: float,
+        dt_s: float,
+    ) -> tuple[float, float, float, float, bool, float, float, float, float]:
+        if self.transform_enabled:
+            ux, uy, uz = body_to_level(self._x_b, self._y_b, roll_rad, pitch_rad)
+            scale = math.hypot(ux, uy)
+        else:
+            ux, uy, uz, scale = self._x_b, self._y_b, 0.0, 1.0
+        scale_prev, self._scale_prev = self._scale_prev, scale
+        if range_m == INF:
+            return INF, INF, math.nan, INF, False, INF, 0.0, 0.0, 0.0
+        x_h, y_h, z_h = ux * range_m, uy * range_m, uz * range_m
+        d_ned = scale * range_m
+        ground = self.transform_enabled and is_ground_return(
+            z_h, height_agl_m, self.ground_margin_m
+        )
+        if ground:
+            return x_h, y_h, z_h, d_ned, True, INF, 0.0, 0.0, 0.0
+        rate = scale * range_rate_mps
+        if self.attitude_rate_term and scale_prev is not None and dt_s > 0.0:
+            rate += range_m * (scale - scale_prev) / dt_s
+        e, rate_kept = saturate(d_ned, rate, self.d_safe_m, self.rate_deadband_mps)
+        u_in = pid_input(e, rate_kept, self.rate_weight_s)
+        return x_h, y_h, z_h, d_ned, False, d_ned, rate, e, u_in

@@ -1,0 +1,172 @@
+"""The whole guidance law in one object: pulses and attitude in, roll command out.
+
+Per tick, in the order of the paper's Figs. 4 and 5::
+
+    pulses --filter--> range, rate --eqs. 2-4--> D_ned, z_h --ground?--> --eq. 5--> PID input
+    PID input --left/right PID--> u_L, u_R --logic (eq. 6) + autopilot (eq. 8)--> roll command
+
+Every intermediate signal is returned, so the recorder and the tests can see inside.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .conditioning import LEFT, RIGHT, BeamConditioner
+from .config import GuidanceConfig
+from .filters import RangeFilter, RawRange
+from .logic import LogicMode, logic_command
+from .pid import PID
+from .waypoint import HeadingAutopilot, WaypointList
+
+
+@dataclass(frozen=True, slots=True)
+class BeamSignals:
+    """One beam's signals this tick. Level frame: heading-free, z down (see conditioning)."""
+
+    raw_range_m: float  # last pulse's range; NaN = no return or no pulse yet
+    filtered_range_m: float  # along the beam; inf = no obstacle
+    range_rate_mps: float  # of the filtered range; negative = closing
+    x_level_m: float  # hit point in the level frame (inf when no obstacle)
+    y_level_m: float
+    z_level_m: float  # depth of the hit below the aircraft (NaN when no obstacle)
+    horizontal_m: float  # eq. 4 D_ned of the hit; inf = no obstacle
+    ground: bool  # the hit is the ground (ignored as an obstacle)
+    obstacle_m: float  # D_ned used by saturation and logic; inf = none or ground
+    approach_rate_mps: float  # dD_ned/dt; negative = closing
+    error_m: float  # eq. 5 saturated E (<= 0)
+    pid_input_m: float  # E + w * kept rate (<= 0)
+    pid_output_rad: float  # this side's PID output (signed roll)
+
+
+@dataclass(frozen=True, slots=True)
+class GuidanceOutput:
+    """The law's output for one tick."""
+
+    roll_cmd_rad: float  # commanded roll, limited to the bank limit; positive = right
+    mode: LogicMode
+    phi_ap_rad: float  # the waypoint autopilot's roll
+    waypoint_index: int  # index of the active waypoint (== count once all are reached)
+    mission_complete: bool
+    left: BeamSignals
+    right: BeamSignals
+
+
+class GuidanceLaw:
+    """Kownacki's guidance law with the project's readings (docs/controllers.md).
+
+    `waypoints_ne_m` is (N, 2) [north, east] m in NED. Deterministic: no randomness, no
+    clock; the same calls give the same outputs.
+    """
+
+    def __init__(
+        self, config: GuidanceConfig, waypoints_ne_m: Sequence[Sequence[float]] | np.ndarray
+    ) -> None:
+        self.config = config
+        cfg = config
+        self.waypoints = WaypointList(waypoints_ne_m, cfg.acceptance_radius_m)
+        self.autopilot = HeadingAutopilot(cfg.heading_pid, cfg.bank_limit_rad)
+        alpha = math.radians(cfg.alpha_deg)
+        self._filters = tuple(
+            RangeFilter(cfg.filter) if cfg.filtering_enabled else RawRange(cfg.filter)
+            for _ in (LEFT, RIGHT)
+        )
+        self._conditioners = tuple(
+            BeamConditioner(
+                side,
+                alpha,
+                cfg.d_safe_m,
+                cfg.rate_weight_s,
+                cfg.ground_margin_m,
+                cfg.transform_enabled,
+                cfg.attitude_rate_term,
+                cfg.rate_deadband_mps,
+            )
+            for side in (LEFT, RIGHT)
+        )
+        # An obstacle on the left (negative input on the left beam) must roll right (> 0):
+        # the left PID's output sign is -1, the right's +1 (paper sec. 2.4).
+        self._pids = (
+            PID(cfg.avoidance_pid, sign=-1.0, reset_on_zero=True),
+            PID(cfg.avoidance_pid, sign=1.0, reset_on_zero=True),
+        )
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the state after construction (first waypoint, no tracks, PIDs at rest)."""
+        self.waypoints.reset()
+        self.autopilot.reset()
+        for part in (*self._filters, *self._conditioners, *self._pids):
+            part.reset()
+        self._clock_s: float | None = None
+
+    def step(
+        self,
+        pulse_times_s: np.ndarray | Sequence[float],
+        ranges_m: np.ndarray,
+        roll_rad: float,
+        pitch_rad: float,
+        position_ned_m: np.ndarray | Sequence[float],
+        heading_rad: float,
+        height_agl_m: float,
+        dt_s: float,
+    ) -> GuidanceOutput:
+        """One control tick.
+
+        pulse_times_s (K,) s, non-decreasing, the pulses since the last tick (K may be 0);
+        ranges_m (K, 2) m, columns [left, right], NaN = no return; roll, pitch and heading in
+        rad (NED Euler angles); position_ned_m (3,); height_agl_m (NaN if unknown: no ground
+        rejection); dt_s the time since the last tick (PIDs, rate of the beams' tilt).
+        """
+        cfg = self.config
+        times = np.asarray(pulse_times_s, dtype=float).reshape(-1)
+        ranges = np.asarray(ranges_m, dtype=float)
+        if ranges.shape != (times.shape[0], 2):
+            raise ValueError(
+                f"ranges_m shape {ranges.shape}: expected ({times.shape[0]}, 2) [left, right]"
+            )
+        if times.shape[0]:
+            t_list = times.tolist()
+            cols = ranges.T.tolist()
+            self._clock_s = t_list[-1]
+            for f, col in zip(self._filters, cols, strict=True):
+                f.feed(t_list, col)
+        elif self._clock_s is not None:
+            self._clock_s += dt_s
+            for f in self._filters:
+                f.coast_to(self._clock_s)
+
+        north, east = float(position_ned_m[0]), float(position_ned_m[1])
+        if self.waypoints.update(north, east):
+            self.autopilot.reset()
+        phi_ap = self.autopilot.step(self.waypoints.current, north, east, heading_rad, dt_s)
+
+        beams = []
+        for f, cond, pid in zip(self._filters, self._conditioners, self._pids, strict=True):
+            r, rate = f.range_m, f.rate_mps
+            x_h, y_h, z_h, d_ned, ground, obst, d_rate, e, u_in = cond.condition(
+                r, rate, roll_rad, pitch_rad, height_agl_m, dt_s
+            )
+            u = pid.step(u_in, dt_s)
+            beams.append(
+                BeamSignals(
+                    f.last_raw_m, r, rate, x_h, y_h, z_h, d_ned, ground, obst, d_rate, e, u_in, u
+                )
+            )
+        left, right = beams
+        cmd, mode = logic_command(
+            left.pid_output_rad,
+            right.pid_output_rad,
+            left.obstacle_m,
+            right.obstacle_m,
+            phi_ap,
+            cfg.logic_policy,
+            cfg.bank_limit_rad,
+        )
+        return GuidanceOutput(
+            cmd, mode, phi_ap, self.waypoints.index, self.waypoints.done, left, right
+        )
