@@ -86,6 +86,7 @@ class FilterConfig:
     gate_floor_m: float = 1.0  # ... unless |innovation| <= this; the low-pass filter's gate
     confirm_pulses: int = 8  # consecutive consistent gated returns that (re)acquire a surface
     confirm_tol_m: float = 1.0  # how close each such return must be to the previous one
+    confirm_max_gap_s: float = 0.01  # no-returns longer than this between them break the row
     coast_timeout_s: float = 0.1  # no accepted return for this long -> "no obstacle"
     lowpass_tau_s: float = 0.02  # time constant of the low-pass filter (kind = "lowpass")
 
@@ -104,6 +105,7 @@ class FilterConfig:
             "gate_sigma",
             "gate_floor_m",
             "confirm_tol_m",
+            "confirm_max_gap_s",
             "coast_timeout_s",
             "lowpass_tau_s",
         ):

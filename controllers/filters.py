@@ -16,11 +16,13 @@ Track management, common to both:
 
 * **gate**: a return whose innovation exceeds ``gate_sigma * sqrt(S)`` (and ``gate_floor_m``)
   is not used; the low-pass filter, having no S, gates on ``gate_floor_m`` alone.
-* **(re)acquisition**: ``confirm_pulses`` gated returns in a row (no-returns in between do not
-  break the row), each within ``confirm_tol_m`` of the previous one, are a real surface (a
-  wall appearing or disappearing): the track restarts on them. A spike shorter than that
-  (a pole crossing the beam) never enters the estimate. The first surface after "no obstacle"
-  is acquired the same way, so a spike seen against open sky is rejected too.
+* **(re)acquisition**: ``confirm_pulses`` gated returns in a row, each within
+  ``confirm_tol_m`` of the previous one, are a real surface (a wall appearing or
+  disappearing): the track restarts on them. A spike shorter than that (a pole crossing the
+  beam) never enters the estimate. Short no-returns do not break the row; a gap longer than
+  ``confirm_max_gap_s`` does (so poles seen one after another never add up). The first
+  surface after "no obstacle" is acquired the same way: a spike against open sky is
+  rejected too.
 * **no return** (NaN): predict only. No accepted return for ``coast_timeout_s`` means
   "no obstacle": `range_m` is ``inf`` and `rate_mps` 0, so the saturation (eq. 5) gives 0.
 
@@ -242,7 +244,9 @@ class RangeFilter:
 
     def _candidate(self, t_s: float, z_m: float) -> None:
         cz, ct = self._cand_z, self._cand_t
-        if cz and abs(z_m - cz[-1]) > self.cfg.confirm_tol_m:
+        if cz and (
+            abs(z_m - cz[-1]) > self.cfg.confirm_tol_m or t_s - ct[-1] > self.cfg.confirm_max_gap_s
+        ):
             cz.clear()
             ct.clear()
         cz.append(z_m)
