@@ -1,0 +1,143 @@
+"""Eqs. 2-5: body hit point, body->level, horizontal distance, ground rejection, saturation."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+from sim3d.controllers.conditioning import (
+    LEFT,
+    RIGHT,
+    BeamConditioner,
+    body_hit_point,
+    body_to_level,
+    horizontal_distance,
+    is_ground_return,
+    pid_input,
+    saturate,
+)
+
+from sim3d.frames import body_to_ned_matrix
+
+ALPHA = math.radians(40.0)
+ranges = st.floats(0.1, 150.0)
+angles = st.floats(-1.2, 1.2)  # up to ~69 deg of roll or pitch
+sides = st.sampled_from([LEFT, RIGHT])
+
+
+def test_eq2_body_hit_point_hand_computed():
+    # alpha = 40 deg: cos(20 deg) = 0.9396926, sin(20 deg) = 0.3420201
+    assert body_hit_point(50.0, ALPHA, RIGHT) == pytest.approx((46.984631, 17.101007))
+    assert body_hit_point(50.0, ALPHA, LEFT) == pytest.approx((46.984631, -17.101007))
+
+
+def test_eq3_hand_computed():
+    # roll 30 deg, pitch 10 deg, (x_b, y_b) = (10, 5):
+    # x_h = 10 cos10 + 5 sin30 sin10 = 9.848078 + 0.434120; y_h = 5 cos30 = 4.330127;
+    # z_h = -10 sin10 + 5 sin30 cos10 = -1.736482 + 2.462019
+    x_h, y_h, z_h = body_to_level(10.0, 5.0, math.radians(30.0), math.radians(10.0))
+    assert (x_h, y_h, z_h) == pytest.approx((10.282198, 4.330127, 0.725537), abs=1e-6)
+    assert horizontal_distance(3.0, 4.0) == 5.0
+
+
+@given(x_b=st.floats(-100, 100), y_b=st.floats(-100, 100), roll=angles, pitch=angles)
+def test_eq3_matches_the_project_frames_with_zero_yaw(x_b, y_b, roll, pitch):
+    expected = body_to_ned_matrix(roll, pitch, 0.0) @ np.array([x_b, y_b, 0.0])
+    assert np.allclose(body_to_level(x_b, y_b, roll, pitch), expected, atol=1e-9)
+
+
+@given(d=ranges, side=sides, roll=angles, pitch=angles)
+def test_transform_preserves_beam_length(d, side, roll, pitch):
+    x_b, y_b = body_hit_point(d, ALPHA, side)
+    assert math.hypot(*body_to_level(x_b, y_b, roll, pitch)) == pytest.approx(d, rel=1e-12)
+
+
+@given(d=ranges, side=sides)
+def test_level_beam_stays_level(d, side):
+    x_b, y_b = body_hit_point(d, ALPHA, side)
+    x_h, y_h, z_h = body_to_level(x_b, y_b, 0.0, 0.0)
+    assert (x_h, y_h, z_h) == (x_b, y_b, 0.0)
+
+
+@given(d=ranges, roll=st.floats(0.01, 1.5))
+def test_rolling_right_dips_the_right_beam_and_lifts_the_left(d, roll):
+    assert body_to_level(*body_hit_point(d, ALPHA, RIGHT), roll, 0.0)[2] > 0.0
+    assert body_to_level(*body_hit_point(d, ALPHA, LEFT), roll, 0.0)[2] < 0.0
+
+
+@given(d=ranges, side=sides, pitch=st.floats(0.01, 1.5))
+def test_pitching_up_lifts_both_beams(d, side, pitch):
+    assert body_to_level(*body_hit_point(d, ALPHA, side), 0.0, pitch)[2] < 0.0
+
+
+@given(d=ranges, side=sides, roll=angles, pitch=angles)
+def test_horizontal_distance_never_exceeds_range(d, side, roll, pitch):
+    x_h, y_h, _ = body_to_level(*body_hit_point(d, ALPHA, side), roll, pitch)
+    assert horizontal_distance(x_h, y_h) <= d * (1.0 + 1e-12)
+
+
+def test_ground_return():
+    assert is_ground_return(29.0, 30.0, 2.0)
+    assert not is_ground_return(27.0, 30.0, 2.0)
+    assert not is_ground_return(29.0, math.nan, 2.0)  # unknown height rejects nothing
+
+
+@pytest.mark.parametrize(
+    ("d", "rate", "expected"),
+    [
+        (80.0, 3.0, (0.0, 0.0)),  # far, receding: ignored
+        (80.0, -9.0, (0.0, -9.0)),  # far, closing: rate only
+        (30.0, 2.0, (-20.0, 0.0)),  # near, receding: error only
+        (30.0, -4.0, (-20.0, -4.0)),  # near, closing: both
+    ],
+)
+def test_eq5_saturation_four_cases(d, rate, expected):
+    assert saturate(d, rate, 50.0) == expected
+
+
+def test_saturation_deadband_and_pid_input():
+    assert saturate(80.0, -0.3, 50.0, rate_deadband_mps=0.5) == (0.0, 0.0)
+    assert saturate(80.0, -0.7, 50.0, rate_deadband_mps=0.5) == (0.0, -0.7)
+    assert pid_input(-20.0, -4.0, 1.0) == -24.0
+    assert pid_input(-20.0, -4.0, 0.5) == -22.0
+
+
+def make(side=RIGHT, **kw):
+    return BeamConditioner(side, ALPHA, 50.0, 1.0, 2.0, **kw)
+
+
+def test_conditioner_level_wall_near_and_closing():
+    x_h, y_h, z_h, d_ned, ground, obst, rate, e, u = make().condition(
+        40.0, -9.0, 0.0, 0.0, 30.0, 0.02
+    )
+    assert (z_h, ground, d_ned, obst) == (0.0, False, 40.0, 40.0)
+    assert (rate, e, u) == (pytest.approx(-9.0), pytest.approx(-10.0), pytest.approx(-19.0))
+
+
+def test_conditioner_no_obstacle_gives_zero_input():
+    out = make().condition(math.inf, 0.0, 0.3, 0.0, 30.0, 0.02)
+    assert out[5] == math.inf and out[-1] == 0.0 and not out[4]
+
+
+def test_conditioner_rejects_ground_in_a_banked_turn():
+    roll = math.radians(45.0)  # the right beam dips: at 90 m it is 21.8 m below the aircraft
+    out = make().condition(90.0, -5.0, roll, 0.0, 22.0, 0.02)
+    assert out[2] == pytest.approx(90.0 * math.sin(ALPHA / 2) * math.sin(roll))
+    assert out[4] and out[5] == math.inf and out[-1] == 0.0
+    # the 2D simplification has no z, so it takes the street for a wall
+    assert not make().condition(90.0, -5.0, roll, 0.0, 30.0, 0.02)[4]  # higher: not ground
+    out2d = make(transform_enabled=False).condition(90.0, -5.0, roll, 0.0, 22.0, 0.02)
+    assert not out2d[4] and out2d[3] == 90.0 and out2d[-1] == pytest.approx(-5.0)
+
+
+def test_attitude_rate_term_is_the_rate_of_the_horizontal_distance():
+    c = make(attitude_rate_term=True)
+    c.condition(40.0, 0.0, 0.0, 0.0, 30.0, 0.02)
+    out = c.condition(40.0, 0.0, 0.2, 0.0, 30.0, 0.02)  # rolled 0.2 rad in 20 ms
+    assert out[6] == pytest.approx((out[3] - 40.0) / 0.02)
+    off = make(attitude_rate_term=False)
+    off.condition(40.0, 0.0, 0.0, 0.0, 30.0, 0.02)
+    assert off.condition(40.0, 0.0, 0.2, 0.0, 30.0, 0.02)[6] == 0.0
