@@ -110,9 +110,7 @@ def make(side=RIGHT, **kw):
 
 
 def test_conditioner_level_wall_near_and_closing():
-    x_h, y_h, z_h, d_ned, ground, obst, rate, e, u = make().condition(
-        40.0, -9.0, 0.0, 0.0, 30.0, 0.02
-    )
+    _, _, z_h, d_ned, ground, obst, rate, e, u = make().condition(40.0, -9.0, 0.0, 0.0, 30.0, 0.02)
     assert (z_h, ground, d_ned, obst) == (0.0, False, 40.0, 40.0)
     assert (rate, e, u) == (pytest.approx(-9.0), pytest.approx(-10.0), pytest.approx(-19.0))
 
