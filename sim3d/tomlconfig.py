@@ -93,7 +93,8 @@ def _convert(tp: Any, value: Any, source: str, key: str) -> Any:
             return tuple(_convert(args[0], v, source, f"{key}[{i}]") for i, v in enumerate(value))
         if len(args) != len(value):
             raise _type_error(source, key, value, f"an array of {len(args)} values")
-        return tuple(_convert(a, v, source, f"{key}[{i}]") for i, (a, v) in enumerate(zip(args, value, strict=True)))
+        pairs = enumerate(zip(args, value, strict=True))
+        return tuple(_convert(a, v, source, f"{key}[{i}]") for i, (a, v) in pairs)
     if origin is typing.Literal:
         if value not in args:
             raise _type_error(source, key, value, "one of " + ", ".join(repr(a) for a in args))

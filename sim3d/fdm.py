@@ -1,0 +1,260 @@
+"""The JSBSim edge: the only module that talks to JSBSim.
+
+It loads a model from the package's aircraft folder, starts it from a local NED start about a
+reference latitude/longitude, passes the three autopilot commands, steps, and returns the state
+in SI units and local NED (`sim3d.state.AircraftState`). JSBSim's feet, knots and geodetic
+position are converted here, once.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from contextlib import contextmanager
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import numpy as np
+
+from sim3d import jsbsim_props as jp
+from sim3d.errors import AircraftError, UnknownNameError
+from sim3d.state import AircraftState
+
+DEFAULT_AIRCRAFT = "twinstar"
+DEFAULT_DT_S = 1.0 / 120.0
+_SPIN_UP_S = 4.0  # motor spin-up before a flight starts (not part of the mission's time)
+
+# WGS84 ellipsoid, for the local tangent plane about the reference point.
+_WGS84_A_M = 6378137.0
+_WGS84_E2 = 6.69437999014e-3
+
+
+@dataclass(frozen=True)
+class GeoReference:
+    """Where local NED (0, 0, 0) is on Earth. Default: Białystok, the paper's home town."""
+
+    lat_deg: float = 53.1170
+    lon_deg: float = 23.1460
+
+    def __post_init__(self) -> None:
+        if not -85.0 <= self.lat_deg <= 85.0:
+            raise ValueError(f"lat_deg = {self.lat_deg}: expected -85 to 85 degrees")
+        if not -180.0 <= self.lon_deg <= 180.0:
+            raise ValueError(f"lon_deg = {self.lon_deg}: expected -180 to 180 degrees")
+
+    def metres_per_rad(self) -> tuple[float, float]:
+        """(north, east) metres per radian of latitude and longitude at the reference."""
+        lat = math.radians(self.lat_deg)
+        s2 = math.sin(lat) ** 2
+        meridian = _WGS84_A_M * (1 - _WGS84_E2) / (1 - _WGS84_E2 * s2) ** 1.5
+        normal = _WGS84_A_M / math.sqrt(1 - _WGS84_E2 * s2)
+        return meridian, normal * math.cos(lat)
+
+    def to_geodetic(self, north_m: float, east_m: float) -> tuple[float, float]:
+        """Local north/east metres to (lat_rad, lon_rad)."""
+        m_n, m_e = self.metres_per_rad()
+        return math.radians(self.lat_deg) + north_m / m_n, math.radians(self.lon_deg) + east_m / m_e
+
+    def to_local(self, lat_rad: float, lon_rad: float) -> tuple[float, float]:
+        """(lat_rad, lon_rad) to local (north_m, east_m)."""
+        m_n, m_e = self.metres_per_rad()
+        return (lat_rad - math.radians(self.lat_deg)) * m_n, (
+            lon_rad - math.radians(self.lon_deg)
+        ) * m_e
+
+
+@dataclass(frozen=True)
+class FlightStart:
+    """Initial condition: local NED position, heading and airspeed, wings level, level flight."""
+
+    north_m: float
+    east_m: float
+    altitude_m: float
+    heading_rad: float
+    airspeed_mps: float
+
+
+def aircraft_root() -> Path:
+    """The installed package's aircraft folder (JSBSim's aircraft path)."""
+    return Path(str(resources.files("sim3d.aircraft")))
+
+
+def available_aircraft() -> list[str]:
+    """Names of the aircraft models shipped with the package."""
+    root = aircraft_root()
+    return sorted(p.name for p in root.iterdir() if (p / f"{p.name}.xml").is_file())
+
+
+def _new_exec():
+    import jsbsim
+
+    jsbsim.FGJSBBase().debug_lvl = 0  # no banner, no chatter on stdout
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    return fdm
+
+
+class JSBSimFDM:
+    """One JSBSim aircraft with its own autopilot, commanded by roll, altitude and airspeed."""
+
+    def __init__(
+        self,
+        aircraft: str = DEFAULT_AIRCRAFT,
+        dt_s: float = DEFAULT_DT_S,
+        reference: GeoReference | None = None,
+    ) -> None:
+        if aircraft not in available_aircraft():
+            raise UnknownNameError(
+                f"unknown aircraft {aircraft!r}: expected one of {', '.join(available_aircraft())}"
+            )
+        if not (0.0 < dt_s <= 0.05):
+            raise AircraftError(f"JSBSim step dt_s = {dt_s}: expected 0 < dt_s <= 0.05 s")
+        self.aircraft = aircraft
+        self.dt_s = dt_s
+        self.reference = reference or GeoReference()
+        self._fdm = _new_exec()
+        self._fdm.set_aircraft_path(str(aircraft_root()))
+        with _quiet_stdout():
+            loaded = self._fdm.load_model(aircraft)
+        if not loaded:
+            raise AircraftError(
+                f"JSBSim failed to load aircraft {aircraft!r} from {aircraft_root()}"
+            )
+        self._fdm.set_dt(dt_s)
+        self.props = jp.BoundProperties(self._fdm, aircraft)
+        self._m_per_rad = self.reference.metres_per_rad()
+        self._lat0 = math.radians(self.reference.lat_deg)
+        self._lon0 = math.radians(self.reference.lon_deg)
+        self.min_airspeed_mps = self.props.get(jp.MIN_AIRSPEED)
+        self._ready = False
+        self._time_origin_s = 0.0
+
+    def reset(self, start: FlightStart) -> AircraftState:
+        """Place the aircraft at `start` in level flight with the motors running."""
+        if not math.isfinite(start.altitude_m) or start.altitude_m <= 1.0:
+            raise AircraftError(
+                f"start altitude {start.altitude_m} m is at or under the ground: expected > 1 m"
+            )
+        if not start.airspeed_mps >= self.min_airspeed_mps:
+            raise AircraftError(
+                f"start airspeed {start.airspeed_mps} m/s is below what {self.aircraft!r} can fly: "
+                f"expected at least {self.min_airspeed_mps:.1f} m/s (1 g stall plus margin)"
+            )
+        lat, lon = self.reference.to_geodetic(start.north_m, start.east_m)
+        p = self.props
+        p.set(jp.IC_TERRAIN, 0.0)
+        p.set(jp.IC_LAT, math.degrees(lat))
+        p.set(jp.IC_LON, math.degrees(lon))
+        p.set(jp.IC_ALT, start.altitude_m / jp.FT_TO_M)
+        p.set(jp.IC_PSI, start.heading_rad)
+        p.set(jp.IC_VT, start.airspeed_mps / jp.FT_TO_M)
+        p.set(jp.IC_ALPHA, _level_alpha_guess_rad(start.airspeed_mps))
+        p.set(jp.IC_GAMMA, 0.0)
+        p.set(jp.IC_PHI, 0.0)
+        p.set(jp.IC_BETA, 0.0)
+        p.set(jp.ROLL_CMD, 0.0)
+        p.set(jp.ALTITUDE_CMD, start.altitude_m)
+        p.set(jp.AIRSPEED_CMD, start.airspeed_mps)
+        self._run_ic(start)
+        # Spin the propellers up before the flight starts: the motors soft-start from rest
+        # (autopilot.xml), then the aircraft is placed at its start again. JSBSim keeps the
+        # propeller speed across run_ic, so the mission starts with the motors at speed.
+        for _ in range(round(_SPIN_UP_S / self.dt_s)):
+            self._fdm.run()
+        self._run_ic(start)
+        self._time_origin_s = self.props.get(jp.SIM_TIME)
+        self._ready = True
+        return self.state()
+
+    def _run_ic(self, start: FlightStart) -> None:
+        with _quiet_stdout():
+            if not self._fdm.run_ic():
+                raise AircraftError(f"JSBSim refused the initial condition {start}")
+
+    def command(
+        self,
+        roll_rad: float | None = None,
+        altitude_m: float | None = None,
+        airspeed_mps: float | None = None,
+    ) -> None:
+        """Set any of the three autopilot commands; None leaves one unchanged."""
+        if roll_rad is not None:
+            self.props.set(jp.ROLL_CMD, roll_rad)
+        if altitude_m is not None:
+            self.props.set(jp.ALTITUDE_CMD, altitude_m)
+        if airspeed_mps is not None:
+            self.props.set(jp.AIRSPEED_CMD, airspeed_mps)
+
+    def set_bank_limit(self, bank_limit_rad: float) -> None:
+        self.props.set(jp.BANK_LIMIT, bank_limit_rad)
+
+    def set_wind(self, wind_ned_mps: np.ndarray) -> None:
+        """Steady wind, the velocity of the air mass in NED, m/s."""
+        self.props.set(jp.WIND_N, wind_ned_mps[0] / jp.FT_TO_M)
+        self.props.set(jp.WIND_E, wind_ned_mps[1] / jp.FT_TO_M)
+        self.props.set(jp.WIND_D, wind_ned_mps[2] / jp.FT_TO_M)
+
+    def step(self, n: int = 1) -> None:
+        """Advance `n` JSBSim steps of `dt_s`."""
+        if not self._ready:
+            raise AircraftError("JSBSimFDM.step before reset: call reset(start) first")
+        run = self._fdm.run
+        for _ in range(n):
+            run()
+
+    def state(self) -> AircraftState:
+        """The current state, in SI units and local NED."""
+        g = self.props.get
+        north, east = (
+            (g(jp.LAT) - self._lat0) * self._m_per_rad[0],
+            (g(jp.LON) - self._lon0) * self._m_per_rad[1],
+        )
+        altitude = g(jp.ALT)
+        return AircraftState(
+            time_s=g(jp.SIM_TIME) - self._time_origin_s,
+            pos_ned_m=np.array([north, east, -altitude]),
+            vel_ned_mps=np.array([g(jp.V_N), g(jp.V_E), g(jp.V_D)]) * jp.FT_TO_M,
+            roll_rad=g(jp.PHI),
+            pitch_rad=g(jp.THETA),
+            yaw_rad=g(jp.PSI),
+            rates_body_radps=np.array([g(jp.P), g(jp.Q), g(jp.R)]),
+            airspeed_mps=g(jp.VT) * jp.FT_TO_M,
+            height_agl_m=g(jp.AGL) * jp.FT_TO_M,
+            alpha_rad=g(jp.ALPHA),
+            beta_rad=g(jp.BETA),
+        )
+
+    def controls(self) -> dict[str, float]:
+        """Surface and throttle positions (diagnostics for docs and tests)."""
+        g = self.props.get
+        return {
+            "throttle": g(jp.THROTTLE),
+            "elevator_rad": g(jp.ELEVATOR),
+            "aileron_rad": g(jp.AILERON),
+            "rudder_rad": g(jp.RUDDER),
+        }
+
+
+def _level_alpha_guess_rad(airspeed_mps: float) -> float:
+    """A first guess of trim alpha so the start does not begin with a large transient.
+
+    The autopilot's integrators settle the exact trim within a second; this only has to be
+    close. Uses the Twin Star's 1.5 kg, 0.437 m^2, CL = 0.30 + 4.28 alpha (twinstar.xml).
+    """
+    cl = 1.5 * 9.80665 / (0.5 * 1.225 * airspeed_mps**2 * 0.437)
+    return float(np.clip((cl - 0.30) / 4.28, -0.05, 0.15))
+
+
+@contextmanager
+def _quiet_stdout():
+    """Silence JSBSim's C++ chatter on stdout (it writes past Python's sys.stdout)."""
+    saved = os.dup(1)
+    null = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(null, 1)
+    try:
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(null)
