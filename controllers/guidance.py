@@ -123,6 +123,8 @@ class GuidanceLaw:
         rejection); dt_s the time since the last tick (PIDs, rate of the beams' tilt).
         """
         cfg = self.config
+        roll_rad, pitch_rad, heading_rad = float(roll_rad), float(pitch_rad), float(heading_rad)
+        height_agl_m, dt_s = float(height_agl_m), float(dt_s)
         times = np.asarray(pulse_times_s, dtype=float).reshape(-1)
         ranges = np.asarray(ranges_m, dtype=float)
         if ranges.shape != (times.shape[0], 2):

@@ -1,0 +1,151 @@
+"""The composed law: signs, modes, no-obstacle, ground, K = 0, determinism, a closed loop."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from sim3d.controllers.config import PAPER, FilterConfig, GuidanceConfig
+from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
+from sim3d.controllers.logic import LogicMode
+
+from sim3d.frames import body_to_ned_matrix
+
+DT_PULSE = 0.002
+K = 10  # pulses per 50 Hz tick
+DT = K * DT_PULSE
+FAR_WP = [[5000.0, 0.0]]
+
+
+def run(law, left_m, right_m, n=50, roll=0.0, pitch=0.0, agl=30.0, heading=0.0, t0=0.0):
+    """n ticks at constant ranges (NaN = no return); the last output."""
+    out = None
+    for i in range(n):
+        times = t0 + (i * K + np.arange(K)) * DT_PULSE
+        ranges = np.column_stack([np.full(K, left_m), np.full(K, right_m)])
+        out = law.step(times, ranges, roll, pitch, np.array([0.0, 0.0, -agl]), heading, agl, DT)
+    return out
+
+
+def test_wall_on_the_left_rolls_right():
+    out = run(GuidanceLaw(PAPER, FAR_WP), 30.0, math.nan)
+    assert out.mode == LogicMode.LEFT and out.roll_cmd_rad > 0.0
+    assert out.left.obstacle_m == pytest.approx(30.0) and out.left.error_m == pytest.approx(-20.0)
+    assert out.left.pid_output_rad == pytest.approx(0.02 * 20.0)
+    assert out.right.filtered_range_m == math.inf and out.right.pid_output_rad == 0.0
+
+
+def test_wall_on_the_right_rolls_left():
+    out = run(GuidanceLaw(PAPER, FAR_WP), math.nan, 30.0)
+    assert out.mode == LogicMode.RIGHT and out.roll_cmd_rad == pytest.approx(-0.4)
+
+
+def test_symmetric_canyon_centres():
+    out = run(GuidanceLaw(PAPER, FAR_WP), 30.0, 30.0)
+    assert out.mode == LogicMode.BOTH_SUM and out.roll_cmd_rad == pytest.approx(0.0, abs=1e-9)
+
+
+def test_nearest_policy_follows_the_nearer_wall():
+    cfg = dataclasses.replace(PAPER, logic_policy="nearest")
+    out = run(GuidanceLaw(cfg, FAR_WP), 25.0, 40.0)
+    assert out.mode == LogicMode.NEAREST_LEFT and out.roll_cmd_rad == pytest.approx(0.5)
+
+
+def test_no_obstacle_flies_the_autopilot():
+    law = GuidanceLaw(PAPER, [[0.0, 1000.0]])  # due east, heading north: turn right
+    out = run(law, math.nan, 80.0)  # a far, constant wall: no threat either
+    assert out.mode == LogicMode.AUTOPILOT
+    assert out.roll_cmd_rad == out.phi_ap_rad == pytest.approx(PAPER.bank_limit_rad)
+
+
+def test_ground_return_in_a_bank_is_not_an_obstacle():
+    roll = math.radians(30.0)
+    # the right beam dips; a hit 90 m along it lies 90 sin20 sin30 = 15.4 m below: the street
+    out = run(GuidanceLaw(PAPER, FAR_WP), math.nan, 90.0 * 0.999, roll=roll, agl=15.0)
+    assert out.right.ground and out.right.obstacle_m == math.inf and out.mode != LogicMode.RIGHT
+
+
+def test_dropout_tick_with_no_pulses_then_loss_of_track():
+    law = GuidanceLaw(PAPER, FAR_WP)
+    run(law, 30.0, math.nan)
+    pos = np.zeros(3)
+    empty_t, empty_r = np.zeros(0), np.zeros((0, 2))
+    out = law.step(empty_t, empty_r, 0.0, 0.0, pos, 0.0, 30.0, DT)
+    assert out.left.filtered_range_m == pytest.approx(30.0)
+    for _ in range(10):  # 0.2 s > coast timeout
+        out = law.step(empty_t, empty_r, 0.0, 0.0, pos, 0.0, 30.0, DT)
+    assert out.left.filtered_range_m == math.inf and out.mode == LogicMode.AUTOPILOT
+
+
+def test_mission_complete_and_bad_shapes():
+    law = GuidanceLaw(PAPER, [[5.0, 0.0]])
+    out = run(law, math.nan, math.nan, n=1)
+    assert out.mission_complete and out.waypoint_index == 1 and out.phi_ap_rad == 0.0
+    with pytest.raises(ValueError, match="ranges_m shape"):
+        law.step(np.zeros(3), np.zeros((3,)), 0.0, 0.0, np.zeros(3), 0.0, 30.0, DT)
+
+
+def _flatten(out: GuidanceOutput) -> list:
+    return list(dataclasses.astuple(out))
+
+
+@pytest.mark.parametrize("filtering", [True, False])
+def test_determinism_and_reset(filtering):
+    cfg = dataclasses.replace(PAPER, filtering_enabled=filtering)
+    rng = np.random.default_rng(11)
+    ticks = []
+    for i in range(100):
+        times = (i * K + np.arange(K)) * DT_PULSE
+        r = rng.uniform(5.0, 100.0, (K, 2))
+        r[rng.random((K, 2)) < 0.2] = np.nan
+        att = rng.uniform(-0.5, 0.5, 3)
+        ticks.append((times, r, att[0], att[1], rng.uniform(-500, 500, 3), att[2], 30.0, DT))
+    a, b = GuidanceLaw(cfg, [[300.0, 200.0]]), GuidanceLaw(cfg, [[300.0, 200.0]])
+    outs_a = [_flatten(a.step(*t)) for t in ticks]
+    outs_b = [_flatten(b.step(*t)) for t in ticks]
+    b.reset()
+    outs_c = [_flatten(b.step(*t)) for t in ticks]
+    assert repr(outs_a) == repr(outs_b) == repr(outs_c)  # repr: NaN equals NaN, bit for bit
+    assert all(type(v) is float for v in outs_a[-1][:1] + outs_a[-1][2:3])
+
+
+def _ray_range(pos_ned, direction_ned, wall_east_m, max_m=100.0):
+    """Range along a ray to the wall plane east = wall_east_m or the ground (z = 0); NaN if none."""
+    hits = []
+    if direction_ned[1] < 0.0:
+        hits.append((wall_east_m - pos_ned[1]) / direction_ned[1])
+    if direction_ned[2] > 0.0:
+        hits.append(-pos_ned[2] / direction_ned[2])
+    d = min(hits, default=math.inf)
+    return d if d <= max_m else math.nan
+
+
+LOWPASS = dataclasses.replace(PAPER, filter=FilterConfig(kind="lowpass"))
+
+
+@pytest.mark.parametrize("cfg", [PAPER, LOWPASS])
+def test_closed_loop_keeps_off_a_wall_on_the_left(cfg: GuidanceConfig):
+    """Paper eq. 7 kinematics, 3D rays: start 10 m right of a wall, fly 600 m north."""
+    law = GuidanceLaw(cfg, [[600.0, 0.0]])
+    pos, psi, phi, v, g = np.array([0.0, 0.0, -30.0]), 0.0, 0.0, 10.0, 9.81
+    half = math.radians(cfg.alpha_deg) / 2
+    beams = [np.array([math.cos(half), s * math.sin(half), 0.0]) for s in (-1.0, 1.0)]
+    wall_east, t, min_gap, out = -10.0, 0.0, math.inf, None
+    for _ in range(3000):  # 60 s
+        times = t + np.arange(1, K + 1) * DT_PULSE
+        rot = body_to_ned_matrix(phi, 0.0, psi)
+        ranges = np.array([[_ray_range(pos, rot @ b, wall_east) for b in beams]] * K)
+        out = law.step(times, ranges, phi, 0.0, pos, psi, -pos[2], DT)
+        for _ in range(4):  # integrate eq. 7 at 200 Hz
+            h = DT / 4
+            phi += h * 10.0 * (out.roll_cmd_rad - phi)
+            psi += h * g / v * math.tan(phi)
+            pos = pos + h * v * np.array([math.cos(psi), math.sin(psi), 0.0])
+        t += DT
+        min_gap = min(min_gap, pos[1] - wall_east)
+        if out.mission_complete:
+            break
+    assert out.mission_complete
+    assert min_gap > 8.0
