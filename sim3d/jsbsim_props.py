@@ -70,6 +70,9 @@ THROTTLE = Prop("fcs/throttle-cmd-norm[0]", "0..1", "throttle of motor 1")
 ELEVATOR = Prop("fcs/elevator-pos-rad", "rad", "elevator, positive trailing edge down")
 AILERON = Prop("fcs/left-aileron-pos-rad", "rad", "aileron, positive rolls right")
 RUDDER = Prop("fcs/rudder-pos-rad", "rad", "rudder, positive trailing edge left")
+DISTANCE_FROM_START = Prop(
+    "position/distance-from-start-mag-mt", "m", "JSBSim's own ground distance from the IC point"
+)
 
 WRITTEN = (
     ROLL_CMD, ALTITUDE_CMD, AIRSPEED_CMD, BANK_LIMIT, IC_LAT, IC_LON, IC_ALT, IC_TERRAIN, IC_PSI,
@@ -77,7 +80,7 @@ WRITTEN = (
 )  # fmt: skip
 READ = (
     SIM_TIME, LAT, LON, ALT, AGL, V_N, V_E, V_D, PHI, THETA, PSI, P, Q, R, VT, ALPHA, BETA,
-    THROTTLE, ELEVATOR, AILERON, RUDDER, MIN_AIRSPEED,
+    THROTTLE, ELEVATOR, AILERON, RUDDER, MIN_AIRSPEED, DISTANCE_FROM_START,
 )  # fmt: skip
 
 

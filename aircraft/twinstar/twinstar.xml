@@ -45,7 +45,7 @@
 
   <fileheader>
     <author> sim3d developers </author>
-    <filecreationdate> 2026-12-13 </filecreationdate>
+    <filecreationdate>2026-12-13</filecreationdate>
     <version> 1.0 </version>
     <description> Multiplex Twin Star II foam twin (1.5 kg, 1.42 m span) with roll, altitude
       and airspeed hold in its own FCS, for sim3d. </description>
@@ -121,16 +121,16 @@
          (three-view estimate), counter-rotating (assumed, so no net propeller torque). -->
     <engine file="permax400">
       <thruster file="prop_5x5">
-        <sense> 1 </sense>
         <location unit="M"> <x> 0.22 </x> <y> -0.21 </y> <z> 0.0 </z> </location>
         <orient unit="DEG"> <pitch> 0.0 </pitch> <roll> 0.0 </roll> <yaw> 0.0 </yaw> </orient>
+        <sense> 1 </sense>
       </thruster>
     </engine>
     <engine file="permax400">
       <thruster file="prop_5x5">
-        <sense> -1 </sense>
         <location unit="M"> <x> 0.22 </x> <y> 0.21 </y> <z> 0.0 </z> </location>
         <orient unit="DEG"> <pitch> 0.0 </pitch> <roll> 0.0 </roll> <yaw> 0.0 </yaw> </orient>
+        <sense> -1 </sense>
       </thruster>
     </engine>
   </propulsion>
