@@ -83,8 +83,9 @@ class RangefinderConfig:
     min_return_rays: int = 1  # rays that must return within one gate: 1 = Gazebo's range sensor
     return_gate_m: float = 1.0  # rays returning within this of the nearest form one return
     dropout_rate: float = 0.0  # probability that a pulse gives no return, per pulse and beam
-    # Assumed: the nose of a ~1.4 m span MAV, 0.3 m ahead of the centre of gravity, on the axis.
-    mount_body_m: tuple[float, float, float] = (0.3, 0.0, 0.0)
+    # The Twin Star II's nose, ~0.4 m ahead of its CG (aircraft/twinstar/twinstar.xml puts the
+    # CG 0.415 m behind the nose); both devices side by side there, on the body x axis.
+    mount_body_m: tuple[float, float, float] = (0.4, 0.0, 0.0)
 
     def __post_init__(self) -> None:
         _check(self.alpha_deg, 0.0 < self.alpha_deg < 180.0, "alpha_deg", "in (0, 180) degrees")

@@ -24,9 +24,10 @@ from sim3d.world import RayHits, World
 
 DEG = math.pi / 180.0
 HALF_ALPHA = 20.0 * DEG  # default alpha = 40 degrees
-MOUNT_X_M = 0.3  # default mount, on the body x axis
+MOUNT_X_M = RangefinderConfig().mount_body_m[0]  # the default mount is on the body x axis
 # Exact geometry: noise off and a fine quantisation step, so readings equal the truth.
 EXACT = RangefinderConfig(noise_std_m=0.0, resolution_m=1e-6)
+assert RangefinderConfig().mount_body_m[1:] == (0.0, 0.0)
 
 
 def box_enu(center_ned_m, extents_enu_m) -> trimesh.Trimesh:
