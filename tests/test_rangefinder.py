@@ -175,6 +175,43 @@ def test_rays_pose_every_pulse_by_its_own_attitude():
         sensor.rays(times, pos[:-1], rpy)
 
 
+def test_one_batch_of_random_poses_matches_the_planes(north_wall):
+    """200 pulses at random poses in one batch: each axis range is the nearer of the wall's
+    plane (north = 50) and the ground's (down = 0), and the reading never exceeds it."""
+    rng = np.random.default_rng(5)
+    k = 200
+    pos = np.column_stack(
+        [rng.uniform(-30, 40, k), rng.uniform(-50, 50, k), -rng.uniform(10, 80, k)]
+    )
+    rpy = np.column_stack(
+        [rng.uniform(-1.0, 1.0, k), rng.uniform(-0.5, 0.5, k), rng.uniform(-0.7, 0.7, k)]
+    )
+    sensor = Rangefinders(EXACT, np.random.default_rng(0))
+    rays = sensor.rays(np.arange(1, k + 1) / 500.0, pos, rpy)
+    scan = sensor.measure(rays, north_wall.cast_rays(rays.origins_ned_m, rays.directions_ned, 100))
+    expected = np.full((k, 2), np.nan)
+    for i in range(k):
+        m = body_to_ned_matrix(*rpy[i])
+        origin = pos[i] + m @ np.array(EXACT.mount_body_m)
+        for beam, u in enumerate(sensor.beam_directions_body() @ m.T):
+            to_wall = (50.0 - origin[0]) / u[0] if u[0] > 0 else np.inf
+            to_ground = -origin[2] / u[2] if u[2] > 0 else np.inf
+            nearest = min(to_wall, to_ground)
+            expected[i, beam] = nearest if nearest <= 100.0 else np.nan
+    np.testing.assert_allclose(scan.truth_range_m, expected, atol=1e-6)
+    assert np.isfinite(expected).sum() > 150  # most pulses hit something
+    seen = np.isfinite(scan.truth_range_m)
+    assert np.all(scan.range_m[seen] <= scan.truth_range_m[seen] + 1e-6)
+
+
+def test_an_empty_interval_gives_an_empty_scan():
+    sensor = Rangefinders(RangefinderConfig(), np.random.default_rng(0))
+    times = sensor.pulse_times(1.0, 1.0)
+    rays = sensor.rays(times, np.zeros((0, 3)), np.zeros((0, 3)))
+    scan = sensor.measure(rays, RayHits(np.zeros(0), np.zeros(0, np.int8), np.zeros(0, bool)))
+    assert scan.range_m.shape == (0, 2) and scan.hit_point_ned_m.shape == (0, 2, 3)
+
+
 # -- divergence and the return rule ----------------------------------------------------------
 
 
