@@ -24,13 +24,19 @@ def city_blocks(spec: CitySpec) -> list[Polygon]:
     return []
 
 
-def _grid_blocks(spec: CitySpec) -> list[Polygon]:
+def _grid_origin(spec: CitySpec) -> tuple[float, float, float]:
+    """South-west corner (east, north) of the grid's first block, and the block pitch (m)."""
     g = spec.grid
     east_m, north_m = spec.extent_m
     pitch = g.block_m + g.street_m
     width = g.blocks_east * pitch - g.street_m
     height = g.blocks_north * pitch - g.street_m
-    x0, y0 = (east_m - width) / 2.0, (north_m - height) / 2.0
+    return (east_m - width) / 2.0, (north_m - height) / 2.0, pitch
+
+
+def _grid_blocks(spec: CitySpec) -> list[Polygon]:
+    g = spec.grid
+    x0, y0, pitch = _grid_origin(spec)
     return [
         box(x0 + i * pitch, y0 + j * pitch, x0 + i * pitch + g.block_m, y0 + j * pitch + g.block_m)
         for j in range(g.blocks_north)
@@ -42,11 +48,7 @@ def grid_street_centres_m(spec: CitySpec) -> tuple[np.ndarray, np.ndarray]:
     """Grid layout: east coordinates of north-south street centre lines, and north coordinates
     of east-west ones, including the two perimeter streets just outside the outer blocks."""
     g = spec.grid
-    east_m, north_m = spec.extent_m
-    pitch = g.block_m + g.street_m
-    width = g.blocks_east * pitch - g.street_m
-    height = g.blocks_north * pitch - g.street_m
-    x0, y0 = (east_m - width) / 2.0, (north_m - height) / 2.0
+    x0, y0, pitch = _grid_origin(spec)
     east = x0 - g.street_m / 2.0 + pitch * np.arange(g.blocks_east + 1)
     north = y0 - g.street_m / 2.0 + pitch * np.arange(g.blocks_north + 1)
     return east, north

@@ -1,0 +1,257 @@
+"""`sim3d city list | show | export`: look at the registered cities and take them elsewhere.
+
+`add_city_parser(subparsers)` registers the subcommand; each handler returns an exit code and
+raises `Sim3dError` subclasses for user errors (the CLI prints those in one line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import tempfile
+from pathlib import Path
+
+from sim3d.cities.generate import generate_city
+from sim3d.cities.model import City, ObstacleKind
+from sim3d.cities.registry import load_preset, preset_names, resolve_city_spec
+from sim3d.errors import ConfigError, OutputError
+
+EXPORT_SUFFIXES = (".glb", ".obj", ".stl")
+_CLUTTER_COLOURS = {
+    "lamp_post": "#f0b400",
+    "traffic_light": "#d62728",
+    "sign": "#1f77b4",
+    "tree": "#2ca02c",
+}
+
+
+def add_city_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Register `city` with its `list`, `show` and `export` actions on `subparsers`."""
+    city = subparsers.add_parser("city", help="list, show and export the cities")
+    actions = city.add_subparsers(dest="city_action", required=True, metavar="ACTION")
+
+    p_list = actions.add_parser("list", help="the registered presets, one line each")
+    p_list.set_defaults(func=cmd_list)
+
+    p_show = actions.add_parser("show", help="summary and a top-down map of a city")
+    p_show.add_argument("city", metavar="NAME|SPEC", help="preset name or path to a .toml spec")
+    p_show.add_argument("--seed", type=int, default=None, help="city seed (default: the spec's)")
+    p_show.add_argument(
+        "--plot",
+        type=Path,
+        default=None,
+        metavar="FILE.png",
+        help="write a top-down map to this PNG file",
+    )
+    p_show.set_defaults(func=cmd_show)
+
+    p_export = actions.add_parser("export", help="write the city's mesh as GLB, OBJ or STL")
+    p_export.add_argument("city", metavar="NAME|SPEC", help="preset name or path to a .toml spec")
+    p_export.add_argument("file", type=Path, help="output file (.glb, .obj or .stl)")
+    p_export.add_argument("--seed", type=int, default=None, help="city seed (default: the spec's)")
+    p_export.set_defaults(func=cmd_export)
+    return city
+
+
+def load_city(name_or_path: str, seed: int | None) -> City:
+    """Resolve a preset name or spec path and generate its city."""
+    spec, _source = resolve_city_spec(name_or_path)
+    if seed is not None and seed < 0:
+        raise ConfigError(f"--seed {seed}: expected >= 0")
+    return generate_city(spec, seed)
+
+
+def cmd_list(args: argparse.Namespace) -> int:
+    """Print one line per preset: name, size, building count hint and description."""
+    names = preset_names()
+    width = max((len(n) for n in names), default=0)
+    for name in names:
+        spec = load_preset(name)
+        east, north = spec.extent_m
+        print(f"{name:<{width}}  {spec.layout:<9}  {east:.0f} x {north:.0f} m  {spec.description}")
+    return 0
+
+
+def cmd_show(args: argparse.Namespace) -> int:
+    """Print a summary of the city; with --plot, write its top-down map."""
+    city = load_city(args.city, args.seed)
+    for line in summary_lines(city):
+        print(line)
+    if args.plot is not None:
+        plot_city(city, args.plot)
+        print(f"wrote {args.plot}")
+    return 0
+
+
+def cmd_export(args: argparse.Namespace) -> int:
+    """Write the city's meshes (one scene, a node per obstacle kind) to GLB, OBJ or STL."""
+    suffix = args.file.suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise OutputError(
+            f"{args.file}: unknown mesh format {suffix or '(none)'!r}; expected one of "
+            f"{', '.join(EXPORT_SUFFIXES)}"
+        )
+    city = load_city(args.city, args.seed)
+    export_city(city, args.file)
+    print(f"wrote {args.file}")
+    return 0
+
+
+def summary_lines(city: City) -> list[str]:
+    """Human-readable facts about a city, one per line."""
+    east, north = city.extent_m
+    heights = [b.height_m for b in city.buildings]
+    lines = [
+        f"city {city.name} (seed {city.seed}): {city.spec.description}",
+        f"  map {east:.0f} x {north:.0f} m, layout {city.spec.layout}",
+        f"  {len(heights)} buildings, heights {min(heights, default=0):.1f}-"
+        f"{max(heights, default=0):.1f} m",
+        f"  {len(city.clutter)} clutter items, walls {city.wall_height_m:.1f} m",
+        "  triangles: "
+        + ", ".join(f"{k.name.lower()} {len(m.faces)}" for k, m in city.meshes_enu.items()),
+    ]
+    m = city.mission
+    if m is not None:
+        lines.append(
+            f"  mission: start north {m.start_north_m:g} east {m.start_east_m:g} m, altitude "
+            f"{m.altitude_m:g} m, heading {m.heading_deg:g} deg, {len(m.waypoints)} waypoints"
+        )
+    return lines
+
+
+def plot_city(city: City, path: Path) -> None:
+    """Top-down map (PNG): buildings shaded by height, clutter, walls, start, heading, waypoints.
+
+    Written to a temporary file in the same folder, then moved into place.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from matplotlib import cm, colors
+    from matplotlib import pyplot as plt
+    from matplotlib.patches import Polygon as PolygonPatch
+    from matplotlib.patches import Rectangle
+
+    east, north = city.extent_m
+    fig, ax = plt.subplots(figsize=(8, 8 * north / max(east, 1.0) + 0.5), dpi=120)
+    try:
+        heights = [b.height_m for b in city.buildings] or [1.0]
+        norm = colors.Normalize(vmin=0.0, vmax=max(heights))
+        cmap = matplotlib.colormaps["viridis"]
+        for b in city.buildings:
+            ax.add_patch(
+                PolygonPatch(
+                    list(b.footprint.exterior.coords),
+                    closed=True,
+                    lw=0.3,
+                    ec="black",
+                    fc=cmap(norm(b.height_m)),
+                )
+            )
+        for kind, colour in _CLUTTER_COLOURS.items():
+            items = [c for c in city.clutter if c.type == kind]
+            if items:
+                ax.scatter(
+                    [c.east_m for c in items],
+                    [c.north_m for c in items],
+                    s=4,
+                    c=colour,
+                    label=kind.replace("_", " "),
+                    zorder=3,
+                )
+        if ObstacleKind.WALL in city.meshes_enu:
+            t = city.spec.walls.thickness_m
+            ax.add_patch(
+                Rectangle(
+                    (-t, -t),
+                    east + 2 * t,
+                    north + 2 * t,
+                    fill=False,
+                    lw=2.0,
+                    ec="dimgray",
+                    label="wall",
+                )
+            )
+        _plot_mission(ax, city)
+        fig.colorbar(
+            cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, shrink=0.8, label="building height (m)"
+        )
+        margin = max(east, north) * 0.03
+        ax.set_xlim(-margin, east + margin)
+        ax.set_ylim(-margin, north + margin)
+        ax.set_aspect("equal")
+        ax.set_xlabel("east (m)")
+        ax.set_ylabel("north (m)")
+        ax.set_title(f"{city.name} (seed {city.seed})")
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=4, fontsize=7)
+        _write_atomically(path, lambda f: fig.savefig(f, format="png", bbox_inches="tight"))
+    finally:
+        plt.close(fig)
+
+
+def _plot_mission(ax, city: City) -> None:
+    m = city.mission
+    if m is None:
+        return
+    ax.plot(m.start_east_m, m.start_north_m, "o", ms=8, c="red", label="start", zorder=4)
+    arrow_m = 0.06 * max(city.extent_m)
+    psi = math.radians(m.heading_deg)
+    ax.annotate(
+        "",
+        xy=(m.start_east_m + arrow_m * math.sin(psi), m.start_north_m + arrow_m * math.cos(psi)),
+        xytext=(m.start_east_m, m.start_north_m),
+        arrowprops={"arrowstyle": "->", "color": "red", "lw": 2},
+        zorder=4,
+    )
+    path_e = [m.start_east_m] + [e for _, e in m.waypoints]
+    path_n = [m.start_north_m] + [n for n, _ in m.waypoints]
+    ax.plot(path_e, path_n, "--", c="red", lw=1, zorder=4)
+    ax.plot(path_e[1:], path_n[1:], "X", ms=8, c="red", label="waypoints", zorder=4)
+    for i, (n, e) in enumerate(m.waypoints):
+        ax.annotate(str(i), (e, n), textcoords="offset points", xytext=(5, 5), fontsize=8)
+
+
+def export_city(city: City, path: Path) -> None:
+    """The city's meshes (ENU metres, z up) to `path`, format by suffix (GLB, OBJ, STL)."""
+    import trimesh
+
+    suffix = path.suffix.lower()
+    if suffix not in EXPORT_SUFFIXES:
+        raise OutputError(
+            f"{path}: unknown mesh format {suffix!r}; expected one of {', '.join(EXPORT_SUFFIXES)}"
+        )
+    meshes = {k.name.lower(): m for k, m in city.meshes_enu.items() if len(m.faces)}
+    if suffix == ".stl":  # STL holds one mesh
+        data = trimesh.util.concatenate(list(meshes.values())).export(file_type="stl")
+    else:
+        scene = trimesh.Scene()
+        for name, mesh in meshes.items():
+            scene.add_geometry(mesh, geom_name=name, node_name=name)
+        data = scene.export(file_type=suffix[1:])
+    if isinstance(data, str):
+        data = data.encode("utf-8")
+    _write_atomically(path, lambda f: f.write(data))
+
+
+def _write_atomically(path: Path, write) -> None:
+    """Call write(binary file) on a temp file beside `path`, then rename it over `path`."""
+    folder = path.parent if str(path.parent) else Path(".")
+    if not folder.is_dir():
+        raise OutputError(f"{path}: folder {folder} does not exist")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write there ({e.strerror})") from None
+    try:
+        with os.fdopen(fd, "wb") as f:
+            write(f)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
+        os.replace(tmp, path)
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write ({e.strerror})") from None
+    finally:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
