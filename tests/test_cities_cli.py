@@ -1,0 +1,55 @@
+"""Tests of sim3d.city_cli: `sim3d city list | show | export`, called through its parser."""
+
+from __future__ import annotations
+
+import argparse
+
+import pytest
+import trimesh
+from sim3d.cities.registry import preset_names
+
+from sim3d.city_cli import add_city_parser
+from sim3d.errors import OutputError, UnknownNameError
+
+
+def run(*argv: str) -> int:
+    parser = argparse.ArgumentParser(prog="sim3d")
+    add_city_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(list(argv))
+    return args.func(args)
+
+
+def test_list_prints_one_line_per_preset(capsys):
+    assert run("city", "list") == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert [line.split()[0] for line in lines] == preset_names()
+
+
+def test_show_writes_a_png_map(tmp_path, capsys):
+    out = tmp_path / "map.png"
+    assert run("city", "show", "grid_a", "--seed", "3", "--plot", str(out)) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    text = capsys.readouterr().out
+    assert "grid_a (seed 3)" in text and "buildings" in text
+    assert [p.name for p in tmp_path.iterdir()] == ["map.png"]  # no temp file left
+
+
+@pytest.mark.parametrize("suffix", [".glb", ".obj", ".stl"])
+def test_export_round_trips_the_triangles(tmp_path, suffix):
+    from sim3d.cities.generate import generate_city
+    from sim3d.cities.registry import load_preset
+
+    out = tmp_path / f"city{suffix}"
+    assert run("city", "export", "dense", str(out)) == 0
+    loaded = trimesh.load(out, force="mesh")
+    city = generate_city(load_preset("dense"))
+    assert len(loaded.faces) == sum(len(m.faces) for m in city.meshes_enu.values())
+
+
+def test_export_refuses_unknown_formats_and_missing_folders(tmp_path):
+    with pytest.raises(OutputError, match=r"unknown mesh format '\.ply'"):
+        run("city", "export", "grid_a", str(tmp_path / "city.ply"))
+    with pytest.raises(OutputError, match="does not exist"):
+        run("city", "export", "grid_a", str(tmp_path / "nope" / "city.stl"))
+    with pytest.raises(UnknownNameError, match="expected one of"):
+        run("city", "show", "atlantis")
