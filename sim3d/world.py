@@ -105,6 +105,7 @@ class World:
         self._kind_of_body = lut
         self._solid_bodies = [(b, k) for b, k in self._bodies if k != ObstacleKind.GROUND]
         self._solid_kinds = sorted({k for _, k in self._solid_bodies})
+        self._solid_boxes = [(b, k, *self._aabb(b)) for b, k in self._solid_bodies]
         self._top_m = top_m + 1.0
 
     @classmethod
@@ -123,6 +124,10 @@ class World:
         if shape < 0:
             raise RuntimeError("pybullet could not create a mesh collision shape")
         return pybullet.createMultiBody(0.0, shape, physicsClientId=self._client)
+
+    def _aabb(self, body: int) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = pybullet.getAABB(body, physicsClientId=self._client)
+        return np.array(lo), np.array(hi)
 
     # -- rays ---------------------------------------------------------------------------------
 
@@ -248,7 +253,11 @@ class World:
         """Smallest signed surface distance to the sphere and its kind, among solid bodies."""
         best, best_kind = np.inf, ObstacleKind.NONE
         shape = self._sphere(radius_m)
-        for body, kind in self._solid_bodies:
+        for body, kind, lo, hi in self._solid_boxes:
+            # Skip bodies whose bounding box is farther than the search radius.
+            gap = np.maximum(np.maximum(lo - point_enu, point_enu - hi), 0.0)
+            if float(np.sqrt(gap @ gap)) - radius_m > search_m:
+                continue
             points = pybullet.getClosestPoints(
                 bodyA=-1,
                 bodyB=body,
@@ -331,18 +340,26 @@ class World:
 def _chunks(mesh: trimesh.Trimesh):
     """Yield (vertices, faces) pieces of `mesh` small enough for one PyBullet shape.
 
-    Faces are ordered by a coarse east/north cell of their centroid so each piece is spatially
-    compact (a compact piece keeps the broadphase useful).
+    Pieces are cut at the median face centroid along the longer plan axis, recursively, so
+    each is spatially compact (compact pieces keep the broadphase and AABB culling useful).
     """
     vertices = np.asarray(mesh.vertices, dtype=float)
     faces = np.asarray(mesh.faces, dtype=np.int64)
     if len(vertices) <= _MAX_VERTICES_PER_SHAPE and len(faces) <= _MAX_FACES_PER_SHAPE:
         yield vertices, faces
         return
-    cell = np.floor(vertices[faces].mean(axis=1)[:, :2] / 100.0).astype(np.int64)
-    order = np.lexsort((cell[:, 1], cell[:, 0]))
     per_chunk = min(_MAX_FACES_PER_SHAPE, _MAX_VERTICES_PER_SHAPE // 3)
-    for start in range(0, len(order), per_chunk):
-        sub = faces[order[start : start + per_chunk]]
-        used, remapped = np.unique(sub, return_inverse=True)
-        yield vertices[used], remapped.reshape(sub.shape)
+    centroids = vertices[faces].mean(axis=1)[:, :2]
+    stack = [np.arange(len(faces))]
+    while stack:
+        idx = stack.pop()
+        if len(idx) <= per_chunk:
+            sub = faces[idx]
+            used, remapped = np.unique(sub, return_inverse=True)
+            yield vertices[used], remapped.reshape(sub.shape)
+            continue
+        c = centroids[idx]
+        axis = int(np.argmax(c.max(axis=0) - c.min(axis=0)))
+        order = idx[np.argsort(c[:, axis], kind="stable")]
+        half = len(order) // 2
+        stack += [order[half:], order[:half]]
