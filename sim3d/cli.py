@@ -1,0 +1,54 @@
+"""The `sim3d` command: subcommands registered from their own modules, errors in one line.
+
+Every user-caused error is a `Sim3dError`: printed as ``sim3d: error: <message>`` with no
+traceback, and the process exits with the error's own code (see `sim3d.errors`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from sim3d import __version__
+from sim3d.errors import Sim3dError
+
+EXIT_INTERRUPTED = 130
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="sim3d",
+        description="Fly a fixed-wing MAV through procedurally generated cities with two laser "
+        "rangefinders and Kownacki's reactive guidance law (JSBSim + PyBullet + Rerun).",
+    )
+    parser.add_argument("--version", action="version", version=f"sim3d {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for register in _subcommands():
+        register(sub)
+    return parser
+
+
+def _subcommands():
+    """Each subcommand module exposes `add_parser(subparsers)`; imported lazily so `--help` is
+    fast and a broken optional piece cannot stop the others."""
+    from sim3d import city_cli, fly_cli
+
+    return [fly_cli.add_parser, city_cli.add_city_parser]
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except Sim3dError as e:
+        print(f"sim3d: error: {e}", file=sys.stderr)
+        return e.exit_code
+    except KeyboardInterrupt:
+        print("sim3d: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,210 @@
+"""`sim3d fly`: fly one mission, tell the user what happened, leave a recording.
+
+Every scenario key is an option (``--sensor.alpha_deg 30``), generated from the scenario's
+dataclasses, so `--help` shows every default and cannot drift from the code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+from sim3d.atomic import check_writable, write_text_atomic
+from sim3d.scenario import Scenario, leaf_options, load_scenario, override
+from sim3d.tomlconfig import parse_override
+
+_KEY_PREFIX = "key:"
+DEFAULT_RUNS_DIR = Path("sim3d-runs")
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "fly",
+        help="fly one mission through a city",
+        description="Fly one mission through the closed loop (JSBSim, rangefinders, guidance "
+        "law) and save a Rerun recording. Exit code: 0 reached, 2 collision, 3 ground, "
+        "4 timeout, 5 diverged, 130 interrupted; 64 and up for bad input.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument(
+        "--city",
+        help="city preset name or path to a city spec (.toml); default: the scenario's, grid_a",
+    )
+    p.add_argument(
+        "--seed",
+        type=int,
+        help="root seed: the city's and every random stream's; default: the city's own seed",
+    )
+    p.add_argument(
+        "--scenario",
+        type=Path,
+        help="scenario file (.toml); keys given as options below override it",
+    )
+    out = p.add_argument_group("outputs")
+    out.add_argument(
+        "--record",
+        type=Path,
+        metavar="FILE.rrd",
+        help=f"save the Rerun recording here (default: a new file in {DEFAULT_RUNS_DIR}/)",
+    )
+    out.add_argument("--no-record", action="store_true", help="save no recording")
+    out.add_argument("--spawn", action="store_true", help="stream live to a Rerun viewer it starts")
+    out.add_argument(
+        "--serve", action="store_true", help="serve the Rerun web viewer on 127.0.0.1 while flying"
+    )
+    out.add_argument(
+        "--plot",
+        type=Path,
+        metavar="FILE.png",
+        help="write a top-down plot of the flight (like the paper's Figs. 7-10)",
+    )
+    out.add_argument(
+        "--summary", type=Path, metavar="FILE.json", help="write the outcome and metrics as JSON"
+    )
+    out.add_argument("--force", action="store_true", help="overwrite existing output files")
+    out.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
+    keys = p.add_argument_group(
+        "scenario keys",
+        "any key of a scenario file, e.g. --controller.d_safe_m 40; values are "
+        "TOML (--mission.waypoints '[[100, 200]]'); 'None' means taken from the city",
+    )
+    for key, default, type_name in leaf_options():
+        if key in ("city", "seed"):  # the options above
+            continue
+        keys.add_argument(
+            f"--{key}",
+            dest=_KEY_PREFIX + key,
+            metavar="V",
+            default=argparse.SUPPRESS,
+            help=f"{type_name} (default: {_show(default)})",
+        )
+    p.set_defaults(func=run)
+
+
+def _show(value) -> str:
+    if isinstance(value, float) and math.isfinite(value):
+        return f"{value:g}"
+    return str(value)
+
+
+def scenario_from_args(args: argparse.Namespace) -> Scenario:
+    scenario = load_scenario(args.scenario) if args.scenario else Scenario()
+    if args.city is not None:
+        scenario = override(scenario, "city", args.city, "--city")
+    if args.seed is not None:
+        scenario = override(scenario, "seed", args.seed, "--seed")
+    for dest, raw in vars(args).items():
+        if dest.startswith(_KEY_PREFIX):
+            key = dest[len(_KEY_PREFIX) :]
+            _, value = parse_override(f"{key}={raw}")
+            scenario = override(scenario, key, value, f"--{key}")
+    return scenario
+
+
+def run(args: argparse.Namespace) -> int:
+    from sim3d.loop import build_city, fly  # heavy imports only once the arguments are good
+
+    scenario = scenario_from_args(args)
+    city = build_city(scenario)
+    record_path = _record_path(args, city)
+    for path, what in ((args.plot, "plot"), (args.summary, "summary")):
+        if path is not None:
+            check_writable(path, args.force, what)
+
+    recorder = None
+    if record_path is not None or args.spawn or args.serve:
+        from sim3d.rerun_recorder import RerunRecorder
+
+        recorder = RerunRecorder(path=record_path, spawn=args.spawn, serve=args.serve)
+    show_progress = not args.quiet and sys.stderr.isatty()
+    bar = _ProgressBar() if show_progress else None
+    try:
+        flight = fly(scenario, recorder=recorder, progress=bar, city=city)
+    finally:
+        if bar is not None:
+            bar.finish()
+        if recorder is not None:
+            recorder.close()
+
+    result = flight.result
+    if args.summary is not None:
+        write_text_atomic(args.summary, result.to_json())
+    if args.plot is not None:
+        from sim3d.plot import plot_flight
+
+        plot_flight(flight, args.plot)
+    if not args.quiet:
+        print(_summary_text(flight, record_path, args))
+    return result.outcome.exit_code
+
+
+def _record_path(args: argparse.Namespace, city) -> Path | None:
+    if args.no_record:
+        return None
+    if args.record is not None:
+        return check_writable(args.record, args.force, "recording")
+    # The default: a new file each run, so a newcomer never meets "already exists".
+    DEFAULT_RUNS_DIR.mkdir(exist_ok=True)
+    stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
+    path = DEFAULT_RUNS_DIR / f"{city.name}-seed{city.seed}-{stamp}.rrd"
+    n = 1
+    while path.exists():
+        path = DEFAULT_RUNS_DIR / f"{city.name}-seed{city.seed}-{stamp}-{n}.rrd"
+        n += 1
+    return check_writable(path, False, "recording")
+
+
+def _summary_text(flight, record_path: Path | None, args) -> str:
+    r, m = flight.result, flight.result.metrics
+    verdict = {
+        "reached": "REACHED the goal",
+        "collision": f"COLLIDED with {m.collided_with}",
+        "ground": "hit the GROUND",
+        "timeout": "TIMED OUT",
+        "diverged": "DIVERGED (flight model state absurd)",
+        "interrupted": "INTERRUPTED",
+    }[r.outcome.value]
+    active = sorted(((t, k) for k, t in m.mode_time_s.items() if t > 0), reverse=True)
+    lines = [
+        f"{r.city} (seed {r.seed}): {verdict} after {m.time_s:.1f} s",
+        f"  path {m.path_length_m:.0f} m (straight line {m.straight_line_m:.0f} m), "
+        f"min clearance {m.min_clearance_m:.1f} m, goal distance {m.goal_distance_m:.0f} m, "
+        f"waypoints {m.waypoints_reached}/{len(flight.mission.waypoints_ne_m)}",
+        "  modes: " + ", ".join(f"{k} {t:.0f} s" for t, k in active),
+    ]
+    if record_path is not None:
+        lines.append(f"  recording: {record_path}   open it with:  rerun {record_path}")
+    if args.plot is not None:
+        lines.append(f"  plot: {args.plot}")
+    if args.summary is not None:
+        lines.append(f"  summary: {args.summary}")
+    return "\n".join(lines)
+
+
+class _ProgressBar:
+    """One line on stderr, redrawn at most 10 times a second: sim time and distance to goal."""
+
+    def __init__(self, width: int = 30) -> None:
+        self.width = width
+        self._last = 0.0
+
+    def __call__(self, time_s: float, goal_distance_m: float, limit_s: float) -> None:
+        now = time.monotonic()
+        if now - self._last < 0.1:
+            return
+        self._last = now
+        frac = min(1.0, time_s / limit_s) if limit_s > 0 else 0.0
+        filled = int(frac * self.width)
+        bar = "#" * filled + "." * (self.width - filled)
+        sys.stderr.write(
+            f"\r[{bar}] t {time_s:6.1f}/{limit_s:.0f} s   goal {goal_distance_m:6.0f} m "
+        )
+        sys.stderr.flush()
+
+    def finish(self) -> None:
+        sys.stderr.write("\r" + " " * (self.width + 40) + "\r")
+        sys.stderr.flush()

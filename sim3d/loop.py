@@ -1,0 +1,250 @@
+"""The closed loop: the one module that wires the stages and owns the rates.
+
+One control tick, in the data-flow order of the paper's Fig. 4 (docs/architecture.md)::
+
+    flight model  ->  poses at each pulse  ->  rays  ->  world hits  ->  range scan
+    range scan + attitude  ->  guidance law  ->  roll command  ->  flight model's autopilot
+    every tick  ->  outcome checks, metrics, recorder (which only receives)
+
+Three clocks on one simulated time line: the flight model steps at `rates.fdm_hz`, the flight
+software ticks at `rates.control_hz` (an integer number of flight-model steps), and the
+rangefinders pulse at `sensor.pulse_rate_hz` on their own grid; a pulse between two flight-model
+steps sees the pose interpolated between them.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim3d.cities.generate import generate_city
+from sim3d.cities.model import City, ObstacleKind
+from sim3d.cities.registry import resolve_city_spec
+from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
+from sim3d.controllers.logic import LogicMode
+from sim3d.outcome import MissionMetrics, MissionResult, Outcome
+from sim3d.rangefinder import Rangefinders, RangeScan
+from sim3d.recorder import NullRecorder, Recorder
+from sim3d.scenario import Mission, Scenario, guidance_config_for, resolve_mission
+from sim3d.state import AircraftState
+from sim3d.world import World
+
+# A state is "absurd" (diverged) outside these bounds even if finite.
+_MAX_ABS_ROLL_RAD = math.radians(89.0)
+_MAX_AIRSPEED_MPS = 80.0
+_MIN_AIRSPEED_MPS = 1.0
+_CLEARANCE_SEARCH_M = 100.0
+
+ProgressFn = Callable[[float, float, float], None]  # (sim time s, goal distance m, limit s)
+
+
+@dataclass(frozen=True)
+class Flight:
+    """A flown mission: the result, and the trajectory sampled at every control tick."""
+
+    result: MissionResult
+    time_s: np.ndarray  # (T,)
+    pos_ned_m: np.ndarray  # (T, 3)
+    rpy_rad: np.ndarray  # (T, 3)
+    roll_cmd_rad: np.ndarray  # (T,)
+    mode: np.ndarray  # (T,) int, LogicMode index (see `MODES`)
+    airspeed_mps: np.ndarray  # (T,)
+    city: City
+    mission: Mission
+
+
+MODES = tuple(LogicMode)
+_MODE_INDEX = {m: i for i, m in enumerate(MODES)}
+
+
+def seed_streams(root_seed: int) -> dict[str, np.random.Generator]:
+    """The run's named random streams, split from one root seed (the city uses the root)."""
+    names = ("sensor", "wind", "faults")
+    children = np.random.SeedSequence(root_seed).spawn(len(names))
+    return {name: np.random.default_rng(s) for name, s in zip(names, children, strict=True)}
+
+
+def build_city(scenario: Scenario) -> City:
+    spec, _source = resolve_city_spec(scenario.city)
+    return generate_city(spec, scenario.seed)
+
+
+def make_fdm(scenario: Scenario):
+    """The flight model the scenario names: JSBSim, or the paper's kinematic model (eq. 7)."""
+    dt_s = 1.0 / scenario.rates.fdm_hz
+    if scenario.aircraft.fdm == "kinematic":
+        from sim3d.kinematic import KinematicFDM
+
+        return KinematicFDM(dt_s=dt_s)
+    from sim3d.fdm import JSBSimFDM
+
+    return JSBSimFDM(scenario.aircraft.name, dt_s=dt_s)
+
+
+def fly(
+    scenario: Scenario,
+    recorder: Recorder | None = None,
+    progress: ProgressFn | None = None,
+    city: City | None = None,
+) -> Flight:
+    """Fly one mission of `scenario` to its end. Deterministic: same scenario, same flight."""
+    recorder = recorder or NullRecorder()
+    city = city or build_city(scenario)
+    mission = resolve_mission(scenario.mission, city)
+    streams = seed_streams(city.seed)
+    fdm = make_fdm(scenario)
+    sensor = Rangefinders(scenario.sensor, streams["sensor"])
+    law = GuidanceLaw(guidance_config_for(scenario, mission), mission.waypoints_ne_m)
+    with World.from_city(city) as world:
+        return _ClosedLoop(scenario, city, mission, fdm, sensor, law, world, recorder).run(progress)
+
+
+class _ClosedLoop:
+    def __init__(self, scenario, city, mission, fdm, sensor, law, world, recorder):
+        self.scenario, self.city, self.mission = scenario, city, mission
+        self.fdm, self.sensor, self.law, self.world = fdm, sensor, law, world
+        self.recorder: Recorder = recorder
+        self.steps_per_tick = scenario.rates.fdm_steps_per_tick
+        self.tick_s = self.steps_per_tick * fdm.dt_s
+        self.radius_m = scenario.aircraft.collision_radius_m
+
+    def run(self, progress: ProgressFn | None) -> Flight:
+        from sim3d.fdm import FlightStart
+
+        m = self.mission
+        state = self.fdm.reset(
+            FlightStart(
+                m.start_north_m, m.start_east_m, m.altitude_m, m.heading_rad, m.airspeed_mps
+            )
+        )
+        self.fdm.set_bank_limit(self.law.config.bank_limit_rad)
+        self.recorder.begin(self.city, m, self.sensor, self.scenario)
+
+        n = self.steps_per_tick
+        times = np.empty(n + 1)
+        positions = np.empty((n + 1, 3))
+        attitudes = np.empty((n + 1, 3))
+        log_t, log_pos, log_rpy, log_cmd, log_mode, log_v = [], [], [], [], [], []
+        mode_ticks = dict.fromkeys(MODES, 0)
+        path_m, min_clearance_m, max_roll, min_alt = 0.0, math.inf, 0.0, math.inf
+        outcome, touched = Outcome.TIMEOUT, ObstacleKind.NONE
+        goal = m.waypoints_ne_m[-1]
+        roll_cmd = 0.0
+        try:
+            while state.time_s < m.time_limit_s - 1e-9:
+                # 1. Flight model: one control period of steps, keeping each pose for the pulses.
+                _pose_into(state, 0, times, positions, attitudes)
+                for i in range(1, n + 1):
+                    self.fdm.step()
+                    state = self.fdm.state()
+                    _pose_into(state, i, times, positions, attitudes)
+                if not _plausible(state):
+                    outcome = Outcome.DIVERGED
+                    break
+                # 2. Sensors: every pulse since the last tick, in one batch of rays.
+                scan = self._scan(times, positions, attitudes)
+                # 3. Flight software: the guidance law's roll command.
+                out = self.law.step(
+                    scan.time_s,
+                    scan.range_m,
+                    state.roll_rad,
+                    state.pitch_rad,
+                    state.pos_ned_m,
+                    state.yaw_rad,
+                    state.height_agl_m,
+                    self.tick_s,
+                )
+                roll_cmd = out.roll_cmd_rad
+                self.fdm.command(roll_rad=roll_cmd)
+                # 4. Outcome and metrics.
+                path_m += float(np.linalg.norm(positions[-1] - positions[0]))
+                clearance = self.world.clearance_m(state.pos_ned_m, _CLEARANCE_SEARCH_M)
+                min_clearance_m = min(min_clearance_m, clearance)
+                mode_ticks[out.mode] += 1
+                max_roll = max(max_roll, abs(state.roll_rad))
+                min_alt = min(min_alt, state.altitude_m)
+                log_t.append(state.time_s)
+                log_pos.append(state.pos_ned_m)
+                log_rpy.append(state.rpy_rad)
+                log_cmd.append(roll_cmd)
+                log_mode.append(_MODE_INDEX[out.mode])
+                log_v.append(state.airspeed_mps)
+                self.recorder.tick(state, scan, out, clearance)
+                touched = self.world.collision(state.pos_ned_m, self.radius_m)
+                if touched != ObstacleKind.NONE:
+                    outcome = (
+                        Outcome.GROUND if touched == ObstacleKind.GROUND else Outcome.COLLISION
+                    )
+                    break
+                if out.mission_complete:
+                    outcome = Outcome.REACHED
+                    break
+                if progress is not None:
+                    progress(state.time_s, _goal_distance(state, goal), m.time_limit_s)
+        except KeyboardInterrupt:
+            outcome = Outcome.INTERRUPTED
+
+        metrics = MissionMetrics(
+            time_s=float(state.time_s),
+            path_length_m=path_m,
+            straight_line_m=m.straight_line_m(),
+            min_clearance_m=float(min_clearance_m),
+            goal_distance_m=_goal_distance(state, goal),
+            waypoints_reached=int(self.law.waypoints.index),
+            mode_time_s={mode.name.lower(): c * self.tick_s for mode, c in mode_ticks.items()},
+            max_roll_deg=math.degrees(max_roll),
+            min_altitude_m=float(min_alt),
+            collided_with=touched.name.lower(),
+        )
+        result = MissionResult(outcome, metrics, self.city.name, self.city.seed)
+        self.recorder.end(result)
+        return Flight(
+            result=result,
+            time_s=np.asarray(log_t),
+            pos_ned_m=np.asarray(log_pos).reshape(-1, 3),
+            rpy_rad=np.asarray(log_rpy).reshape(-1, 3),
+            roll_cmd_rad=np.asarray(log_cmd),
+            mode=np.asarray(log_mode, dtype=int),
+            airspeed_mps=np.asarray(log_v),
+            city=self.city,
+            mission=m,
+        )
+
+    def _scan(self, times, positions, attitudes) -> RangeScan:
+        pulse_t = self.sensor.pulse_times(times[0], times[-1])
+        pos = np.column_stack([np.interp(pulse_t, times, positions[:, j]) for j in range(3)])
+        rpy = np.column_stack([np.interp(pulse_t, times, attitudes[:, j]) for j in range(3)])
+        rays = self.sensor.rays(pulse_t, pos, rpy)
+        hits = self.world.cast_rays(
+            rays.origins_ned_m, rays.directions_ned, self.sensor.config.max_range_m
+        )
+        return self.sensor.measure(rays, hits)
+
+
+def _pose_into(state: AircraftState, i: int, times, positions, attitudes) -> None:
+    times[i] = state.time_s
+    positions[i] = state.pos_ned_m
+    attitudes[i, 0] = state.roll_rad
+    attitudes[i, 1] = state.pitch_rad
+    yaw = state.yaw_rad
+    if i > 0:  # unwrap, so interpolation between 359 and 1 degrees goes the short way
+        yaw = attitudes[i - 1, 2] + math.remainder(yaw - attitudes[i - 1, 2], 2.0 * math.pi)
+    attitudes[i, 2] = yaw
+
+
+def _plausible(state: AircraftState) -> bool:
+    return (
+        state.is_finite()
+        and abs(state.roll_rad) < _MAX_ABS_ROLL_RAD
+        and _MIN_AIRSPEED_MPS < state.airspeed_mps < _MAX_AIRSPEED_MPS
+    )
+
+
+def _goal_distance(state: AircraftState, goal_ne_m: np.ndarray) -> float:
+    return float(math.hypot(state.pos_ned_m[0] - goal_ne_m[0], state.pos_ned_m[1] - goal_ne_m[1]))
+
+
+__all__ = ["MODES", "Flight", "GuidanceOutput", "build_city", "fly", "seed_streams"]

@@ -1,0 +1,77 @@
+"""Recorders receive every tick of a flight; nothing in the loop ever reads back from them.
+
+`Recorder` is the protocol the loop calls; `NullRecorder` drops everything (the fastest run),
+`MemoryRecorder` keeps it in lists (tests), and `sim3d.rerun_recorder.RerunRecorder` streams
+or saves it for the Rerun viewer (the only module that imports rerun).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from sim3d.cities.model import City
+    from sim3d.controllers.guidance import GuidanceOutput
+    from sim3d.outcome import MissionResult
+    from sim3d.rangefinder import Rangefinders, RangeScan
+    from sim3d.scenario import Mission, Scenario
+    from sim3d.state import AircraftState
+
+
+class Recorder(Protocol):
+    def begin(self, city: City, mission: Mission, sensor: Rangefinders, scenario: Scenario) -> None:
+        """Once, before the first tick: the static scene (city, mission, sensor mounts)."""
+
+    def tick(
+        self, state: AircraftState, scan: RangeScan, guidance: GuidanceOutput, clearance_m: float
+    ) -> None:
+        """Every control tick: the state at its end, the pulses since the last tick, and the
+        flight software's output (with every intermediate signal)."""
+
+    def end(self, result: MissionResult) -> None:
+        """Once, after the last tick."""
+
+    def close(self) -> None:
+        """Flush and release; safe to call twice, and after an interruption."""
+
+
+class NullRecorder:
+    def begin(self, city, mission, sensor, scenario) -> None:
+        pass
+
+    def tick(self, state, scan, guidance, clearance_m) -> None:
+        pass
+
+    def end(self, result) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+class MemoryRecorder:
+    """Keeps everything it receives, for tests and plots."""
+
+    def __init__(self) -> None:
+        self.scene: dict | None = None
+        self.states: list = []
+        self.scans: list = []
+        self.outputs: list = []
+        self.clearances_m: list[float] = []
+        self.result = None
+        self.closed = False
+
+    def begin(self, city, mission, sensor, scenario) -> None:
+        self.scene = {"city": city, "mission": mission, "sensor": sensor, "scenario": scenario}
+
+    def tick(self, state, scan, guidance, clearance_m) -> None:
+        self.states.append(state)
+        self.scans.append(scan)
+        self.outputs.append(guidance)
+        self.clearances_m.append(clearance_m)
+
+    def end(self, result) -> None:
+        self.result = result
+
+    def close(self) -> None:
+        self.closed = True

@@ -1,0 +1,246 @@
+"""A scenario: everything one flight needs, as one TOML file or its defaults.
+
+    city = "grid_a"          # a preset name or a path to a city spec (.toml)
+    seed = 3                 # optional: the city's own seed otherwise
+    [mission]                # optional: every key defaults to the city's default mission
+    [aircraft]  [sensor]  [controller]  [rates]
+
+Every key has a default in the dataclasses below, and `sim3d fly --help` lists them all (the
+CLI's options are generated from these fields, so help cannot drift from the code). A few values
+exist once only, where two stages need them: the beams' gap angle is `sensor.alpha_deg` (the
+controller's eq. 2 uses the same), and the airspeed and waypoint acceptance radius belong to the
+mission (the controller's copies are filled from it).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from sim3d.cities.mission import check_point_free
+from sim3d.cities.model import City
+from sim3d.controllers.config import GuidanceConfig, UnknownPresetError
+from sim3d.controllers.config import preset as controller_preset
+from sim3d.errors import ConfigError, MissionError, UnknownNameError
+from sim3d.rangefinder import RangefinderConfig
+from sim3d.tomlconfig import from_mapping, load_toml, replace_dotted
+
+DEFAULT_CONTROLLER_PRESET = "jsbsim_tuned"
+# Controller keys that are set from elsewhere in the scenario (see the module docstring).
+_CONTROLLER_KEYS_FROM_ELSEWHERE = {
+    "alpha_deg": "sensor.alpha_deg",
+    "airspeed_cmd_mps": "mission.airspeed_mps",
+    "acceptance_radius_m": "mission.acceptance_radius_m",
+}
+
+
+@dataclass(frozen=True)
+class MissionConfig:
+    """The flight; None takes the city's default mission (its spec's [mission] table)."""
+
+    start_north_m: float | None = None
+    start_east_m: float | None = None
+    altitude_m: float | None = None  # above the ground, held by the autopilot
+    heading_deg: float | None = None  # initial heading, from north toward east
+    airspeed_mps: float | None = None  # held by the autopilot; the paper flies 10 m/s
+    waypoints: tuple[tuple[float, float], ...] | None = None  # [north_m, east_m] each
+    acceptance_radius_m: float | None = None
+    time_limit_s: float | None = None  # None: 3x the straight-line flight time + 60 s
+
+    def __post_init__(self) -> None:
+        for name in ("altitude_m", "airspeed_mps", "acceptance_radius_m", "time_limit_s"):
+            v = getattr(self, name)
+            if v is not None and not v > 0:
+                raise ValueError(f"{name} = {v}: expected a number > 0")
+        if self.waypoints is not None and not self.waypoints:
+            raise ValueError("waypoints = []: expected at least one [north_m, east_m] point")
+
+
+@dataclass(frozen=True)
+class AircraftConfig:
+    name: str = "twinstar"  # a model under aircraft/ (JSBSim's layout)
+    fdm: Literal["jsbsim", "kinematic"] = "jsbsim"  # kinematic: the paper's eq. 7 model
+    collision_radius_m: float = 0.71  # the aircraft's sphere: half the Twin Star's 1.42 m span
+
+    def __post_init__(self) -> None:
+        if not self.collision_radius_m > 0:
+            raise ValueError(f"collision_radius_m = {self.collision_radius_m}: expected > 0 m")
+
+
+@dataclass(frozen=True)
+class RatesConfig:
+    """The loop's clocks. Pulse rate is the sensor's (sensor.pulse_rate_hz)."""
+
+    fdm_hz: float = 200.0  # flight-model step
+    control_hz: float = 50.0  # flight software tick; must divide fdm_hz
+
+    def __post_init__(self) -> None:
+        for name in ("fdm_hz", "control_hz"):
+            v = getattr(self, name)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"{name} = {v}: expected a number > 0 Hz")
+        ratio = self.fdm_hz / self.control_hz
+        if abs(ratio - round(ratio)) > 1e-9 or round(ratio) < 1:
+            raise ValueError(
+                f"control_hz = {self.control_hz}: expected a divisor of fdm_hz ({self.fdm_hz}), "
+                f"e.g. {self.fdm_hz / max(1, round(ratio)):g}"
+            )
+
+    @property
+    def fdm_steps_per_tick(self) -> int:
+        return round(self.fdm_hz / self.control_hz)
+
+
+@dataclass(frozen=True)
+class Scenario:
+    city: str = "grid_a"  # a preset name or a path to a city spec (.toml)
+    seed: int | None = None  # root seed: the city's (and every random stream's); None = city's
+    controller_preset: str = DEFAULT_CONTROLLER_PRESET  # base of [controller]: paper, jsbsim_tuned
+    mission: MissionConfig = field(default_factory=MissionConfig)
+    aircraft: AircraftConfig = field(default_factory=AircraftConfig)
+    sensor: RangefinderConfig = field(default_factory=RangefinderConfig)
+    controller: GuidanceConfig = field(
+        default_factory=lambda: controller_preset(DEFAULT_CONTROLLER_PRESET)
+    )
+    rates: RatesConfig = field(default_factory=RatesConfig)
+
+    def __post_init__(self) -> None:
+        if self.seed is not None and self.seed < 0:
+            raise ValueError(f"seed = {self.seed}: expected an integer >= 0")
+
+
+def load_scenario(path: Path) -> Scenario:
+    """Read a scenario file (one-line `ConfigError` on any bad key, type or value)."""
+    data = load_toml(path)
+    return scenario_from_mapping(data, str(path))
+
+
+def scenario_from_mapping(data: dict[str, Any], source: str) -> Scenario:
+    data = dict(data)
+    preset_name = data.pop("controller_preset", DEFAULT_CONTROLLER_PRESET)
+    controller_table = data.pop("controller", {})
+    if not isinstance(controller_table, dict):
+        raise ConfigError(f"{source}: controller = {controller_table!r}: expected a table")
+    scenario = from_mapping(Scenario, data, source)
+    scenario = with_controller_preset(scenario, preset_name, source)
+    for key, value in _flatten(controller_table):
+        scenario = override(scenario, f"controller.{key}", value, source)
+    return scenario
+
+
+def with_controller_preset(scenario: Scenario, name: Any, source: str) -> Scenario:
+    if not isinstance(name, str):
+        raise ConfigError(f"{source}: controller_preset = {name!r}: expected a preset name")
+    try:
+        base = controller_preset(name)
+    except UnknownPresetError as e:
+        raise UnknownNameError(f"{source}: controller_preset: {e}") from None
+    return dataclasses.replace(scenario, controller_preset=name, controller=base)
+
+
+def override(scenario: Scenario, dotted_key: str, value: Any, source: str) -> Scenario:
+    """`scenario` with one key replaced, validated as if read from a file."""
+    if dotted_key == "controller_preset":
+        return with_controller_preset(scenario, value, source)
+    head, _, rest = dotted_key.partition(".")
+    if head == "controller" and rest in _CONTROLLER_KEYS_FROM_ELSEWHERE:
+        raise ConfigError(
+            f"{source}: {dotted_key}: set {_CONTROLLER_KEYS_FROM_ELSEWHERE[rest]} instead "
+            "(one value for the whole scenario)"
+        )
+    return replace_dotted(scenario, dotted_key, value, source)
+
+
+def _flatten(table: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
+    out = []
+    for key, value in table.items():
+        if isinstance(value, dict):
+            out.extend(_flatten(value, f"{prefix}{key}."))
+        else:
+            out.append((f"{prefix}{key}", value))
+    return out
+
+
+def leaf_options(obj: Any = None, prefix: str = "") -> list[tuple[str, Any, str]]:
+    """(dotted key, default, type) of every leaf of the default scenario, for `fly --help`."""
+    obj = Scenario() if obj is None else obj
+    rows = []
+    for f in dataclasses.fields(obj):
+        value = getattr(obj, f.name)
+        if dataclasses.is_dataclass(value):
+            rows.extend(leaf_options(value, f"{prefix}{f.name}."))
+        elif not (prefix == "controller." and f.name in _CONTROLLER_KEYS_FROM_ELSEWHERE):
+            rows.append((f"{prefix}{f.name}", value, str(f.type)))
+    return rows
+
+
+@dataclass(frozen=True)
+class Mission:
+    """A mission with every value resolved (NED metres, radians, seconds)."""
+
+    start_north_m: float
+    start_east_m: float
+    altitude_m: float
+    heading_rad: float
+    airspeed_mps: float
+    waypoints_ne_m: np.ndarray  # (N, 2) north, east
+    acceptance_radius_m: float
+    time_limit_s: float
+
+    @property
+    def start_ned_m(self) -> np.ndarray:
+        return np.array([self.start_north_m, self.start_east_m, -self.altitude_m])
+
+    def straight_line_m(self) -> float:
+        pts = np.vstack([[self.start_north_m, self.start_east_m], self.waypoints_ne_m])
+        return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+
+
+def resolve_mission(config: MissionConfig, city: City) -> Mission:
+    """Fill the scenario's mission from the city's default and check every point is free."""
+    default = city.mission
+
+    def pick(name: str, default_name: str | None = None):
+        value = getattr(config, name)
+        if value is not None:
+            return value
+        if default is None:
+            raise MissionError(
+                f"mission.{name} is not set and city {city.name!r} has no default mission: "
+                "give it in the scenario's [mission] table or on the command line"
+            )
+        return getattr(default, default_name or name)
+
+    mission = Mission(
+        start_north_m=float(pick("start_north_m")),
+        start_east_m=float(pick("start_east_m")),
+        altitude_m=float(pick("altitude_m")),
+        heading_rad=math.radians(float(pick("heading_deg"))),
+        airspeed_mps=float(pick("airspeed_mps")),
+        waypoints_ne_m=np.array(pick("waypoints"), dtype=float).reshape(-1, 2),
+        acceptance_radius_m=float(pick("acceptance_radius_m")),
+        time_limit_s=0.0,
+    )
+    limit = config.time_limit_s
+    if limit is None:
+        limit = 3.0 * mission.straight_line_m() / mission.airspeed_mps + 60.0
+    mission = dataclasses.replace(mission, time_limit_s=float(limit))
+    check_point_free(city, mission.start_north_m, mission.start_east_m, mission.altitude_m, "start")
+    for i, (north, east) in enumerate(mission.waypoints_ne_m):
+        check_point_free(city, north, east, mission.altitude_m, f"waypoint {i}")
+    return mission
+
+
+def guidance_config_for(scenario: Scenario, mission: Mission) -> GuidanceConfig:
+    """The controller's config with the values owned by the sensor and the mission."""
+    return dataclasses.replace(
+        scenario.controller,
+        alpha_deg=scenario.sensor.alpha_deg,
+        airspeed_cmd_mps=mission.airspeed_mps,
+        acceptance_radius_m=mission.acceptance_radius_m,
+    )
