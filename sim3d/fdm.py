@@ -9,8 +9,6 @@ position are converted here, once.
 from __future__ import annotations
 
 import math
-import os
-from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -19,6 +17,7 @@ import numpy as np
 
 from sim3d import jsbsim_props as jp
 from sim3d.errors import AircraftError, UnknownNameError
+from sim3d.quiet import quiet_native
 from sim3d.state import AircraftState
 
 DEFAULT_AIRCRAFT = "twinstar"
@@ -115,7 +114,7 @@ class JSBSimFDM:
         self.reference = reference or GeoReference()
         self._fdm = _new_exec()
         self._fdm.set_aircraft_path(str(aircraft_root()))
-        with _quiet_stdout():
+        with quiet_native():
             loaded = self._fdm.load_model(aircraft)
         if not loaded:
             raise AircraftError(
@@ -168,7 +167,7 @@ class JSBSimFDM:
         return self.state()
 
     def _run_ic(self, start: FlightStart) -> None:
-        with _quiet_stdout():
+        with quiet_native():
             if not self._fdm.run_ic():
                 raise AircraftError(f"JSBSim refused the initial condition {start}")
 
@@ -244,17 +243,3 @@ def _level_alpha_guess_rad(airspeed_mps: float) -> float:
     """
     cl = 1.5 * 9.80665 / (0.5 * 1.225 * airspeed_mps**2 * 0.437)
     return float(np.clip((cl - 0.30) / 4.28, -0.05, 0.15))
-
-
-@contextmanager
-def _quiet_stdout():
-    """Silence JSBSim's C++ chatter on stdout (it writes past Python's sys.stdout)."""
-    saved = os.dup(1)
-    null = os.open(os.devnull, os.O_WRONLY)
-    os.dup2(null, 1)
-    try:
-        yield
-    finally:
-        os.dup2(saved, 1)
-        os.close(saved)
-        os.close(null)

@@ -110,6 +110,8 @@ class _ClosedLoop:
         self.steps_per_tick = scenario.rates.fdm_steps_per_tick
         self.tick_s = self.steps_per_tick * fdm.dt_s
         self.radius_m = scenario.aircraft.collision_radius_m
+        # The recorder's clearance plot is exact up to this distance (inf beyond it).
+        self.plot_clearance_m = max(getattr(recorder, "clearance_range_m", 0.0), self.radius_m)
 
     def run(self, progress: ProgressFn | None) -> Flight:
         from sim3d.fdm import FlightStart
@@ -159,10 +161,14 @@ class _ClosedLoop:
                 )
                 roll_cmd = out.roll_cmd_rad
                 self.fdm.command(roll_rad=roll_cmd)
-                # 4. Outcome and metrics.
-                path_m += float(np.linalg.norm(positions[-1] - positions[0]))
-                clearance = self.world.clearance_m(state.pos_ned_m, _CLEARANCE_SEARCH_M)
+                # 4. Outcome and metrics. One clearance query serves the metric, the recorder
+                # and the collision check: its search radius shrinks with the flight's minimum
+                # clearance so far (the query's cost grows with it), never below what the
+                # recorder plots or what a collision needs.
+                search_m = max(min(min_clearance_m, _CLEARANCE_SEARCH_M), self.plot_clearance_m)
+                clearance, nearest = self.world.nearest_obstacle(state.pos_ned_m, search_m)
                 min_clearance_m = min(min_clearance_m, clearance)
+                path_m += float(np.linalg.norm(positions[-1] - positions[0]))
                 mode_ticks[out.mode] += 1
                 max_roll = max(max_roll, abs(state.roll_rad))
                 min_alt = min(min_alt, state.altitude_m)
@@ -173,11 +179,11 @@ class _ClosedLoop:
                 log_mode.append(_MODE_INDEX[out.mode])
                 log_v.append(state.airspeed_mps)
                 self.recorder.tick(state, scan, out, clearance)
-                touched = self.world.collision(state.pos_ned_m, self.radius_m)
-                if touched != ObstacleKind.NONE:
-                    outcome = (
-                        Outcome.GROUND if touched == ObstacleKind.GROUND else Outcome.COLLISION
-                    )
+                if clearance <= self.radius_m:
+                    outcome, touched = Outcome.COLLISION, nearest
+                    break
+                if state.altitude_m <= self.radius_m:
+                    outcome, touched = Outcome.GROUND, ObstacleKind.GROUND
                     break
                 if out.mission_complete:
                     outcome = Outcome.REACHED
@@ -218,8 +224,12 @@ class _ClosedLoop:
         pos = np.column_stack([np.interp(pulse_t, times, positions[:, j]) for j in range(3)])
         rpy = np.column_stack([np.interp(pulse_t, times, attitudes[:, j]) for j in range(3)])
         rays = self.sensor.rays(pulse_t, pos, rpy)
+        # No containment test: the mount is in free air until the loop detects a collision.
         hits = self.world.cast_rays(
-            rays.origins_ned_m, rays.directions_ned, self.sensor.config.max_range_m
+            rays.origins_ned_m,
+            rays.directions_ned,
+            self.sensor.config.max_range_m,
+            check_inside=False,
         )
         return self.sensor.measure(rays, hits)
 

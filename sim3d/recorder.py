@@ -19,6 +19,9 @@ if TYPE_CHECKING:
 
 
 class Recorder(Protocol):
+    # The loop passes each tick's clearance exactly up to this distance (inf beyond it).
+    clearance_range_m: float
+
     def begin(self, city: City, mission: Mission, sensor: Rangefinders, scenario: Scenario) -> None:
         """Once, before the first tick: the static scene (city, mission, sensor mounts)."""
 
@@ -36,6 +39,8 @@ class Recorder(Protocol):
 
 
 class NullRecorder:
+    clearance_range_m = 0.0
+
     def begin(self, city, mission, sensor, scenario) -> None:
         pass
 
@@ -51,6 +56,8 @@ class NullRecorder:
 
 class MemoryRecorder:
     """Keeps everything it receives, for tests and plots."""
+
+    clearance_range_m = 100.0
 
     def __init__(self) -> None:
         self.scene: dict | None = None

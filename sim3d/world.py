@@ -25,8 +25,12 @@ from dataclasses import dataclass
 from types import TracebackType
 
 import numpy as np
-import pybullet
 import trimesh
+
+from sim3d.quiet import quiet_native
+
+with quiet_native((1, 2)):  # pybullet prints its build time on import
+    import pybullet
 
 from sim3d.cities.model import ObstacleKind
 from sim3d.frames import ned_to_enu
@@ -35,7 +39,9 @@ from sim3d.frames import ned_to_enu
 # 16384, but a batch of exactly 16384 silently returns 16383 results (pybullet 3.2.7), so the
 # usable size is one less.
 MAX_RAYS_PER_BATCH = 16383
-_THREADED_BATCH_MIN = 100
+# Bullet's worker threads pay off only for large batches: on 2 cores 100 rays take 61 us on one
+# thread and 73 us with numThreads=0; 200 rays 200 -> 140 us with threads.
+_THREADED_BATCH_MIN = 150
 # PyBullet refuses meshes over 131072 vertices / ~500k indices per collision shape; keep margin.
 _MAX_VERTICES_PER_SHAPE = 100_000
 _MAX_FACES_PER_SHAPE = 100_000
@@ -132,11 +138,20 @@ class World:
     # -- rays ---------------------------------------------------------------------------------
 
     def cast_rays(
-        self, origins_ned_m: np.ndarray, directions_ned: np.ndarray, max_range_m: float
+        self,
+        origins_ned_m: np.ndarray,
+        directions_ned: np.ndarray,
+        max_range_m: float,
+        check_inside: bool = True,
     ) -> RayHits:
-        """Cast N rays: origins (N, 3) NED metres, unit directions (N, 3) NED, up to max_range_m."""
-        origins = np.atleast_2d(np.asarray(origins_ned_m, dtype=float))
-        directions = np.atleast_2d(np.asarray(directions_ned, dtype=float))
+        """Cast N rays: origins (N, 3) NED metres, unit directions (N, 3) NED, up to max_range_m.
+
+        `check_inside=False` skips the containment test (about half the cost of a sensor
+        batch): for callers that know their origins are free, such as the rangefinders of an
+        aircraft the loop has not yet found in collision. `started_inside` is then all False.
+        """
+        origins = np.asarray(origins_ned_m, dtype=float).reshape(-1, 3)
+        directions = np.asarray(directions_ned, dtype=float).reshape(-1, 3)
         if origins.shape != directions.shape or origins.shape[-1] != 3:
             raise ValueError(
                 f"origins {origins.shape} and directions {directions.shape}: expected (N, 3) both"
@@ -153,6 +168,8 @@ class World:
         distance = np.where(hit, fraction * max_range_m, np.nan)
         kind = self._kind_of_body[body + 1]
 
+        if not check_inside or len(from_enu) == 0:
+            return RayHits(distance, kind, np.zeros(len(from_enu), dtype=bool))
         inside_kind = self._inside_kinds(from_enu)
         inside = inside_kind != ObstacleKind.NONE
         if np.any(inside):
@@ -172,7 +189,7 @@ class World:
                 to_enu[start:stop].tolist(),
                 # Bullet's threads pay off only for large batches (measured: 200 rays 200 -> 140
                 # us on 2 cores; 20 rays no gain).
-                numThreads=0 if stop - start >= _THREADED_BATCH_MIN else 1,
+                numThreads=0 if stop - start > _THREADED_BATCH_MIN else 1,
                 physicsClientId=self._client,
             )
             body[start:stop] = [r[0] for r in results]
@@ -280,6 +297,19 @@ class World:
             )
             self._spheres[radius_m] = shape
         return shape
+
+    def nearest_obstacle(
+        self, point_ned_m: np.ndarray, search_m: float
+    ) -> tuple[float, ObstacleKind]:
+        """(distance m, kind) from a free NED point to the nearest building, clutter or wall
+        surface within `search_m`; (inf, NONE) if none. One query, no containment test: the
+        loop's per-tick clearance and collision check (its cost grows with `search_m`).
+        """
+        point_enu = ned_to_enu(np.asarray(point_ned_m, dtype=float).reshape(3))
+        distance, kind = self._closest_m(point_enu, _PROBE_RADIUS_M, search_m)
+        if distance > search_m:
+            return float("inf"), ObstacleKind.NONE
+        return max(float(distance) + _PROBE_RADIUS_M, 0.0), kind
 
     def clearance_m(self, point_ned_m: np.ndarray, max_distance_m: float = 100.0) -> float:
         """Distance (m) from a NED point to the nearest building, clutter or wall surface.
