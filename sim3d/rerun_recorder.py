@@ -140,6 +140,9 @@ class RerunRecorder:
     spawn: start the native viewer (`rerun`) and stream to it on `spawn_port`.
     serve: host the web viewer and a gRPC server bound to `serve_host` (loopback by default) on
     `web_port` / `grpc_port`; `web_url` is what to open. The server lives until `close`.
+    flush_every_ticks: ticks buffered per columnar send (the trail lags by at most this).
+    clearance_range_m: the clearance plot is exact up to this distance (the loop's query
+    costs more the farther it looks); farther is a gap.
     """
 
     def __init__(
@@ -155,6 +158,7 @@ class RerunRecorder:
         grpc_port: int = 9877,
         web_port: int = 9090,
         flush_every_ticks: int = 50,
+        clearance_range_m: float = 20.0,
     ) -> None:
         if path is None and not (spawn or serve):
             raise ValueError("RerunRecorder: give a path, spawn=True or serve=True")
@@ -162,6 +166,8 @@ class RerunRecorder:
             raise ValueError(f"flush_every_ticks = {flush_every_ticks}: expected >= 1")
         self.path = Path(path) if path is not None else None
         self.recording_name = recording_name
+        # Read by the loop: the clearance it passes is exact up to here, inf (a gap) beyond.
+        self.clearance_range_m = clearance_range_m
         self.web_url: str | None = None
         self._tmp_path: Path | None = None
         self._server: subprocess.Popen | None = None
