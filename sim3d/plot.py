@@ -134,6 +134,8 @@ def flights_figure(flights: list[tuple[str, Flight]], title: str | None = None) 
                 )
             )
             _draw_end(ax, flight, r.outcome.value, colour)
+        outcomes = dict.fromkeys(f.result.outcome.value for _, f in flights)
+        handles += [_draw_end(ax, None, outcome, "white") for outcome in outcomes]
         ax.set_title(title or f"{city.name} (seed {city.seed})")
         _finish_legend(ax, handles)
     except BaseException:
@@ -234,13 +236,14 @@ def draw_mission(ax: Axes, mission: Mission, city: City) -> None:
         )
 
 
-def _draw_end(ax: Axes, flight: Flight, outcome: str, colour: str | None):
+def _draw_end(ax: Axes, flight: Flight | None, outcome: str, colour: str | None):
+    """Mark where `flight` ended (if given); returns the legend handle for its outcome."""
     from matplotlib.lines import Line2D
 
     marker, outcome_colour = _END_STYLE.get(outcome, ("o", "black"))
     colour = colour or outcome_colour
     label = f"end: {outcome}"
-    if len(flight.pos_ned_m):
+    if flight is not None and len(flight.pos_ned_m):
         north, east = flight.pos_ned_m[-1, 0], flight.pos_ned_m[-1, 1]
         ax.plot(east, north, marker, ms=13, c=colour, mec="black", mew=0.8, zorder=8)
     return Line2D([], [], ls="", marker=marker, ms=10, c=colour, mec="black", label=label)
