@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import socket
 import subprocess
 import sys
@@ -444,12 +445,8 @@ class RerunRecorder:
         self._stop_server()
 
     def _stop_server(self) -> None:
-        if self._server is not None and self._server.poll() is None:
-            self._server.terminate()
-            try:
-                self._server.wait(timeout=5.0)
-            except subprocess.TimeoutExpired:
-                self._server.kill()
+        if self._server is not None:
+            _stop_group(self._server)
         self._server = None
 
 
@@ -747,26 +744,52 @@ def _start_web_server(host: str, grpc_port: int, web_port: int) -> tuple[subproc
     """Run `rerun --serve-web` bound to `host` only (the SDK's own web server binds every
     interface); returns the process and the gRPC URL to stream to."""
     args = ["--serve-web", "--bind", host, "--port", str(grpc_port)]
-    proc = subprocess.Popen(
-        [sys.executable, "-m", "rerun", *args, "--web-viewer-port", str(web_port)],
-        stdin=subprocess.DEVNULL,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.PIPE,
-    )
-    deadline = time.monotonic() + _SERVE_START_TIMEOUT_S
-    while time.monotonic() < deadline:
-        if proc.poll() is not None:
-            err = (proc.stderr.read() or b"").decode(errors="replace").strip().splitlines()
-            raise OutputError(
-                f"--serve: the Rerun web viewer did not start on {host}:{web_port} / {grpc_port}"
-                f" ({err[-1] if err else 'exit code ' + str(proc.returncode)})"
-            )
-        try:
-            with socket.create_connection((host, grpc_port), timeout=0.2):
+    # Output to a file, not a pipe: nobody reads it while the server runs. The child keeps
+    # its own descriptor when ours closes.
+    with tempfile.TemporaryFile() as log:
+        proc = subprocess.Popen(
+            [sys.executable, "-m", "rerun", *args, "--web-viewer-port", str(web_port)],
+            stdin=subprocess.DEVNULL,
+            stdout=log,
+            stderr=log,
+            # Its own process group: `python -m rerun` runs the viewer binary as a child; both
+            # stop together, and not on the terminal's Ctrl-C (the flight handles that).
+            start_new_session=True,
+        )
+        deadline = time.monotonic() + _SERVE_START_TIMEOUT_S
+        while time.monotonic() < deadline:
+            if proc.poll() is not None:
+                log.seek(0)
+                lines = log.read().decode(errors="replace").strip().splitlines()
+                reason = lines[-1] if lines else f"exit code {proc.returncode}"
+                raise OutputError(
+                    f"--serve: the Rerun web viewer did not start on {host}:{web_port} "
+                    f"(gRPC {grpc_port}): {reason}"
+                )
+            if _listening(host, grpc_port) and _listening(host, web_port):
                 return proc, f"rerun+http://{host}:{grpc_port}/proxy"
-        except OSError:
             time.sleep(0.1)
-    proc.terminate()
-    raise OutputError(
-        f"--serve: the Rerun web viewer did not start within {_SERVE_START_TIMEOUT_S} s"
-    )
+    _stop_group(proc)
+    raise OutputError(f"--serve: the Rerun web viewer did not start in {_SERVE_START_TIMEOUT_S} s")
+
+
+def _listening(host: str, port: int) -> bool:
+    try:
+        with socket.create_connection((host, port), timeout=0.2):
+            return True
+    except OSError:
+        return False
+
+
+def _stop_group(proc: subprocess.Popen) -> None:
+    """Stop the process group `proc` leads (started with start_new_session=True)."""
+    for sig, wait_s in ((signal.SIGTERM, 5.0), (signal.SIGKILL, 5.0)):
+        try:
+            os.killpg(proc.pid, sig)
+        except ProcessLookupError:
+            break
+        try:
+            proc.wait(timeout=wait_s)
+            break
+        except subprocess.TimeoutExpired:
+            continue

@@ -293,3 +293,45 @@ def test_two_recorders_in_one_process_write_their_own_flights(tmp_path, city):
 def test_a_recorder_needs_somewhere_to_send():
     with pytest.raises(ValueError, match="path, spawn=True or serve=True"):
         RerunRecorder()
+
+
+# --- live: the web viewer -------------------------------------------------------------------
+
+
+def _free_port() -> int:
+    import socket
+
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+def _listening_addresses(port: int) -> set[str]:
+    """Local IPv4 addresses (hex, as /proc/net/tcp writes them) listening on `port`."""
+    out = set()
+    for line in Path("/proc/net/tcp").read_text().splitlines()[1:]:
+        local, state = line.split()[1], line.split()[3]
+        ip, hex_port = local.split(":")
+        if state == "0A" and int(hex_port, 16) == port:
+            out.add(ip)
+    return out
+
+
+@pytest.mark.skipif(not Path("/proc/net/tcp").exists(), reason="reads Linux's socket table")
+def test_serve_binds_the_web_viewer_to_loopback_only_and_stops_at_close(tmp_path, city):
+    grpc_port, web_port = _free_port(), _free_port()
+    rec = RerunRecorder(tmp_path / "live.rrd", serve=True, grpc_port=grpc_port, web_port=web_port)
+    try:
+        assert rec.web_url == (
+            f"http://127.0.0.1:{web_port}/?url=rerun+http://127.0.0.1:{grpc_port}/proxy"
+        )
+        loopback = "0100007F"  # 127.0.0.1
+        assert _listening_addresses(web_port) == {loopback}
+        assert _listening_addresses(grpc_port) == {loopback}
+        fly(_scenario(1.0), recorder=rec, city=city)
+        assert (tmp_path / "live.rrd").exists()  # the file is in place when the flight ends
+        assert _listening_addresses(web_port) == {loopback}  # the viewer still serves
+    finally:
+        rec.close()
+    assert _listening_addresses(web_port) == set()
+    assert _verify(tmp_path / "live.rrd").returncode == 0
