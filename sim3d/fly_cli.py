@@ -40,6 +40,11 @@ def add_parser(subparsers) -> None:
         help="root seed: the city's and every random stream's; default: the city's own seed",
     )
     p.add_argument(
+        "--fdm",
+        choices=("jsbsim", "kinematic"),
+        help="flight model: JSBSim, or the paper's kinematic eq. 7 (alias of --aircraft.fdm)",
+    )
+    p.add_argument(
         "--scenario",
         type=Path,
         help="scenario file (.toml); keys given as options below override it",
@@ -97,6 +102,8 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         scenario = override(scenario, "city", args.city, "--city")
     if args.seed is not None:
         scenario = override(scenario, "seed", args.seed, "--seed")
+    if args.fdm is not None:
+        scenario = override(scenario, "aircraft.fdm", args.fdm, "--fdm")
     for dest, raw in vars(args).items():
         if dest.startswith(_KEY_PREFIX):
             key = dest[len(_KEY_PREFIX) :]
