@@ -4,12 +4,13 @@ The only module of sim3d that imports rerun. `RerunRecorder` implements `sim3d.r
 it only receives. Everything timed sits on the `sim_time` timeline (seconds of simulated time, a
 duration timeline); docs/recording.md lists every entity and what it shows.
 
-Speed: the closed loop must not slow down much, so `tick` only copies numbers into preallocated
-numpy buffers; every `flush_every_ticks` ticks (1 s of flight by default) the buffers go out as a
-handful of columnar `send_columns` calls, one per entity. Nothing is decimated: every tick's
-scalars and pose, and every pulse's beams and readings are in the recording. The trail is cut
-into one entity per flush (`world/trail/NNNNN`), each logged once, so the viewer shows the path
-up to the time cursor at linear cost (it lags the aircraft by at most one flush).
+Speed: the closed loop must not slow down much, so `tick` only appends the numbers to
+buffers; every `flush_every_ticks` ticks (2 s of flight by default) the buffers go out as a
+handful of columnar `send_columns` calls, one per entity. Every tick's scalars and pose and
+every pulse's reading and hit point are in the recording; the beams themselves are drawn for the
+last pulse of each tick only (the viewer shows one tick at a time). The trail is cut
+into one entity per second (`world/trail/NNNNN`), each logged once, so the viewer shows the path
+up to the time cursor at linear cost (lagging the aircraft by at most that second).
 
 Frames (sim3d.frames): the scene is ENU (x east, y north, z up), which is Rerun's
 RIGHT_HAND_Z_UP. The aircraft entity's transform takes *body* coordinates (x forward, y right
@@ -141,7 +142,9 @@ class RerunRecorder:
     spawn: start the native viewer (`rerun`) and stream to it on `spawn_port`.
     serve: host the web viewer and a gRPC server bound to `serve_host` (loopback by default) on
     `web_port` / `grpc_port`; `web_url` is what to open. The server lives until `close`.
-    flush_every_ticks: ticks buffered per columnar send (the trail lags by at most this).
+    flush_every_ticks: ticks buffered per columnar send (2 s of flight at 50 Hz; fewer, larger
+    sends cost less). trail_piece_ticks: ticks per trail entity (the trail lags the aircraft by
+    at most this, 1 s).
     clearance_range_m: the clearance plot is exact up to this distance (the loop's query
     costs more the farther it looks); farther is a gap.
     """
@@ -158,13 +161,17 @@ class RerunRecorder:
         spawn_port: int = 9876,
         grpc_port: int = 9877,
         web_port: int = 9090,
-        flush_every_ticks: int = 50,
+        flush_every_ticks: int = 100,
+        trail_piece_ticks: int = 50,
         clearance_range_m: float = 20.0,
     ) -> None:
         if path is None and not (spawn or serve):
             raise ValueError("RerunRecorder: give a path, spawn=True or serve=True")
-        if flush_every_ticks < 1:
-            raise ValueError(f"flush_every_ticks = {flush_every_ticks}: expected >= 1")
+        if flush_every_ticks < 1 or trail_piece_ticks < 1:
+            raise ValueError(
+                f"flush_every_ticks = {flush_every_ticks}, trail_piece_ticks = "
+                f"{trail_piece_ticks}: expected >= 1"
+            )
         self.path = Path(path) if path is not None else None
         self.recording_name = recording_name
         # Read by the loop: the clearance it passes is exact up to here, inf (a gap) beyond.
@@ -175,8 +182,8 @@ class RerunRecorder:
         self._closed = False
         self._file_done = self.path is None
         self._n_flush = flush_every_ticks
-        self._ticks = np.empty((flush_every_ticks, len(_TICK_COLUMNS)))
-        self._n = 0
+        self._trail_piece_ticks = trail_piece_ticks
+        self._ticks: list[tuple] = []  # one row of _TICK_COLUMNS per tick since the last flush
         self._pulses: list[tuple] = []  # per tick: (time_s, range_m, origin_ned, axis_ned)
         self._mode_changes: list[tuple[float, LogicMode]] = []
         self._last_mode: LogicMode | None = None
@@ -244,36 +251,37 @@ class RerunRecorder:
     ) -> None:
         left, right = guidance.left, guidance.right
         pos = state.pos_ned_m
-        self._ticks[self._n] = (
-            state.time_s,
-            pos[0],
-            pos[1],
-            pos[2],
-            state.roll_rad,
-            state.pitch_rad,
-            state.yaw_rad,
-            guidance.roll_cmd_rad,
-            guidance.phi_ap_rad,
-            state.airspeed_mps,
-            -pos[2],
-            state.height_agl_m,
-            clearance_m,
-            int(guidance.mode),
-            left.filtered_range_m,
-            right.filtered_range_m,
-            left.horizontal_m,
-            right.horizontal_m,
-            left.pid_input_m,
-            right.pid_input_m,
-            left.pid_output_rad,
-            right.pid_output_rad,
+        self._ticks.append(
+            (
+                state.time_s,
+                pos[0],
+                pos[1],
+                pos[2],
+                state.roll_rad,
+                state.pitch_rad,
+                state.yaw_rad,
+                guidance.roll_cmd_rad,
+                guidance.phi_ap_rad,
+                state.airspeed_mps,
+                -pos[2],
+                state.height_agl_m,
+                clearance_m,
+                int(guidance.mode),
+                left.filtered_range_m,
+                right.filtered_range_m,
+                left.horizontal_m,
+                right.horizontal_m,
+                left.pid_input_m,
+                right.pid_input_m,
+                left.pid_output_rad,
+                right.pid_output_rad,
+            )
         )
         self._pulses.append((scan.time_s, scan.range_m, scan.beam_origin_ned_m, scan.beam_axis_ned))
         if guidance.mode != self._last_mode:
             self._mode_changes.append((state.time_s, guidance.mode))
             self._last_mode = guidance.mode
-        self._n += 1
-        if self._n == self._n_flush:
+        if len(self._ticks) == self._n_flush:
             self._flush()
 
     def end(self, result: MissionResult) -> None:
@@ -321,10 +329,9 @@ class RerunRecorder:
     # --- internals ---------------------------------------------------------------------------
 
     def _flush(self) -> None:
-        n = self._n
-        if n == 0:
+        if not self._ticks:
             return
-        rows = self._ticks[:n]
+        rows = np.array(self._ticks, dtype=float)  # (n, len(_TICK_COLUMNS))
         rec = self._rec
         times = rr.TimeColumn(TIMELINE, duration=rows[:, _C["t"]])
         for entity, cols, _names, _colours, scale in _SERIES:
@@ -340,7 +347,10 @@ class RerunRecorder:
             rr.Transform3D.columns(translation=pos_enu, quaternion=quats),
         )
         self._send_pulses(times, rows)
-        self._send_trail(pos_enu, rows[:, _C["mode"]].astype(int), rows[-1, _C["t"]])
+        mode = rows[:, _C["mode"]].astype(int)
+        for i in range(0, len(rows), self._trail_piece_ticks):
+            piece = slice(i, i + self._trail_piece_ticks)
+            self._send_trail(pos_enu[piece], mode[piece], rows[piece, _C["t"]][-1])
         if self._mode_changes:
             rec.send_columns(
                 "log",
@@ -352,11 +362,15 @@ class RerunRecorder:
             )
             self._mode_changes.clear()
         self._last_time_s = float(rows[-1, _C["t"]])
-        self._n = 0
+        self._ticks.clear()
         self._pulses.clear()
 
     def _send_pulses(self, times: rr.TimeColumn, rows: np.ndarray) -> None:
-        """Raw readings per pulse; both beams of every pulse with their hit points, per tick."""
+        """Every pulse's raw readings and hit points; both beams of each tick's last pulse.
+
+        The beams are decimated to one pulse per tick (the viewer shows one tick at a time, and
+        a tick's 10 pulses lie within 2 cm of each other); readings and hits are not.
+        """
         rec = self._rec
         counts = np.array([p[0].shape[0] for p in self._pulses])
         if counts.sum() == 0:
@@ -371,27 +385,14 @@ class RerunRecorder:
             rr.Scalars.columns(scalars=range_m),
         )
         returned = np.isfinite(range_m)
-        length = np.where(returned, range_m, self._max_range_m)
-        end = origin + axis * length[..., None]
-        # Colour: a side whose PID is acting is drawn in its side colour, an idle one in grey;
-        # beams without a return are faint.
+        end = origin + axis * np.where(returned, range_m, self._max_range_m)[..., None]
+        # Colour: a side whose PID is acting in its side colour, an idle one pale blue; beams
+        # without a return are faint.
         acting = np.repeat(rows[:, [_C["pid_out_l"], _C["pid_out_r"]]] != 0.0, counts, axis=0)
         colours = np.where(acting, _ACTING_RGBA, _IDLE_RGBA)  # (P, 2) packed RGBA
         colours = np.where(returned, colours, colours & 0xFFFFFF00 | 0x30)
-        # Arrows, not line strips: their columns convert without a Python loop per beam.
-        rec.send_columns(
-            "world/beams",
-            [times],
-            rr.Arrows3D.columns(
-                origins=origin.reshape(-1, 3),
-                vectors=(end - origin).reshape(-1, 3),
-                colors=colours.ravel(),
-            ).partition(2 * counts),
-        )
         tick_of_pulse = np.repeat(np.arange(len(counts)), counts)
-        hits_per_tick = np.bincount(
-            tick_of_pulse, weights=returned.sum(axis=1), minlength=len(counts)
-        )
+        hits_per_tick = np.bincount(tick_of_pulse, returned.sum(axis=1), minlength=len(counts))
         rec.send_columns(
             "world/beams/hits",
             [times],
@@ -399,9 +400,21 @@ class RerunRecorder:
                 hits_per_tick.astype(int)
             ),
         )
+        has_pulse = counts > 0
+        last = np.cumsum(counts)[has_pulse] - 1  # each tick's last pulse
+        # Arrows, not line strips: their columns convert without a Python loop per beam.
+        rec.send_columns(
+            "world/beams",
+            [rr.TimeColumn(TIMELINE, duration=rows[has_pulse, _C["t"]])],
+            rr.Arrows3D.columns(
+                origins=origin[last].reshape(-1, 3),
+                vectors=(end[last] - origin[last]).reshape(-1, 3),
+                colors=colours[last].ravel(),
+            ).partition(np.full(len(last), 2)),
+        )
 
     def _send_trail(self, pos_enu: np.ndarray, mode: np.ndarray, t_end_s: float) -> None:
-        """One trail piece per flush, cut where the logic mode changes, coloured by mode.
+        """One piece of trail, cut where the logic mode changes, coloured by mode.
 
         Segment j runs from point j to j + 1 (point 0 is the previous piece's last) and takes
         the mode at its end.
