@@ -58,6 +58,8 @@ def test_preset_is_deterministic_and_the_seed_matters(name):
     for kind in a.meshes_enu:
         np.testing.assert_array_equal(a.meshes_enu[kind].vertices, b.meshes_enu[kind].vertices)
         np.testing.assert_array_equal(a.meshes_enu[kind].faces, b.meshes_enu[kind].faces)
+    if spec.layout == "explicit":  # hand-designed: nothing is random, the seed cannot matter
+        return
     assert a.meshes_enu[ObstacleKind.BUILDING].vertices.shape != other.meshes_enu[
         ObstacleKind.BUILDING
     ].vertices.shape or not np.array_equal(
@@ -96,8 +98,12 @@ def test_map_edge_walls_stop_rays(name):
     dirs = np.array([[-1.0, 0.0, 0.0], [0.0, -1.0, 0.0]])
     with World.from_city(city) as world:
         hits = world.cast_rays(origins, dirs, 5000.0)
-    assert hits.kind[0] == ObstacleKind.WALL
-    assert hits.distance_m[0] == pytest.approx(m.start_north_m, abs=1e-3)
+    if load_preset(name).layout == "explicit" and hits.kind[0] == ObstacleKind.BUILDING:
+        # A hand-designed city may put a building south of its start (paper_fig8, paper_fig10).
+        assert hits.distance_m[0] < m.start_north_m
+    else:
+        assert hits.kind[0] == ObstacleKind.WALL
+        assert hits.distance_m[0] == pytest.approx(m.start_north_m, abs=1e-3)
     assert hits.kind[1] in (ObstacleKind.WALL, ObstacleKind.BUILDING, ObstacleKind.CLUTTER)
     assert city.wall_height_m == pytest.approx(max(b.height_m for b in city.buildings))
 
