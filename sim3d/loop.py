@@ -25,6 +25,7 @@ from sim3d.cities.model import City, ObstacleKind
 from sim3d.cities.registry import resolve_city_spec
 from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
 from sim3d.controllers.logic import LogicMode
+from sim3d.fdm import FlightStart
 from sim3d.outcome import MissionMetrics, MissionResult, Outcome
 from sim3d.rangefinder import Rangefinders, RangeScan
 from sim3d.recorder import NullRecorder, Recorder
@@ -89,13 +90,18 @@ def fly(
     recorder: Recorder | None = None,
     progress: ProgressFn | None = None,
     city: City | None = None,
+    fdm=None,
 ) -> Flight:
-    """Fly one mission of `scenario` to its end. Deterministic: same scenario, same flight."""
+    """Fly one mission of `scenario` to its end. Deterministic: same scenario, same flight.
+
+    `city` (already generated) and `fdm` (any object with `JSBSimFDM`'s interface) may be
+    passed in; by default both are built from the scenario.
+    """
     recorder = recorder or NullRecorder()
     city = city or build_city(scenario)
     mission = resolve_mission(scenario.mission, city)
     streams = seed_streams(city.seed)
-    fdm = make_fdm(scenario)
+    fdm = fdm or make_fdm(scenario)
     sensor = Rangefinders(scenario.sensor, streams["sensor"])
     law = GuidanceLaw(guidance_config_for(scenario, mission), mission.waypoints_ne_m)
     with World.from_city(city) as world:
@@ -114,8 +120,6 @@ class _ClosedLoop:
         self.plot_clearance_m = max(getattr(recorder, "clearance_range_m", 0.0), self.radius_m)
 
     def run(self, progress: ProgressFn | None) -> Flight:
-        from sim3d.fdm import FlightStart
-
         m = self.mission
         state = self.fdm.reset(
             FlightStart(

@@ -47,7 +47,7 @@ _END_STYLE = {
     "interrupted": ("P", "#7f7f7f"),
 }
 _LABEL_COLOURS = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#17becf", "#8c564b")
-_PATH_WIDTH = 1.8
+_PATH_WIDTH = 2.4
 
 
 def plot_flight(flight: Flight, path: Path, title: str | None = None) -> None:
@@ -75,21 +75,22 @@ def flight_figure(flight: Flight, title: str | None = None) -> Figure:
         east, north = flight.pos_ned_m[:, 1], flight.pos_ned_m[:, 0]
         handles = []
         if len(east) >= 2:
-            xy = np.column_stack([east, north])
-            segments = np.stack([xy[:-1], xy[1:]], axis=1)
-            modes = [LogicMode(int(i)) for i in flight.mode[1:]]  # a segment takes its end's mode
-            colours = [MODE_STYLE[mode][1] for mode in modes]
+            runs, run_modes = mode_runs(np.column_stack([east, north]), flight.mode)
+            colours = [MODE_STYLE[mode][1] for mode in run_modes]
+            # A white halo under the path keeps it readable over dark buildings.
+            ax.plot(east, north, color="white", lw=_PATH_WIDTH + 2.5, zorder=4)
             ax.add_collection(
-                LineCollection(segments, colors=colours, linewidths=_PATH_WIDTH, zorder=5)
+                LineCollection(
+                    runs, colors=colours, linewidths=_PATH_WIDTH, capstyle="round", zorder=5
+                )
             )
             for mode in LogicMode:
-                if mode in modes:
-                    label = (
-                        f"{MODE_STYLE[mode][0]}: {m.mode_time_s.get(mode.name.lower(), 0):.0f} s"
-                    )
+                if mode in run_modes:
+                    seconds = m.mode_time_s.get(mode.name.lower(), 0)
+                    label = f"{MODE_STYLE[mode][0]}: {seconds:.0f} s"
                     handles.append(Line2D([], [], color=MODE_STYLE[mode][1], lw=3, label=label))
         handles.append(_draw_end(ax, flight, result.outcome.value, None))
-        ax.set_title(title)
+        ax.set_title(title, pad=18)
         _metrics_note(ax, flight)
         _finish_legend(ax, handles)
     except BaseException:
@@ -142,6 +143,19 @@ def flights_figure(flights: list[tuple[str, Flight]], title: str | None = None) 
         fig.clear()
         raise
     return fig
+
+
+def mode_runs(xy: np.ndarray, mode: np.ndarray) -> tuple[list[np.ndarray], list[LogicMode]]:
+    """Cut a path (T, 2) into runs of one logic mode: polylines and their modes.
+
+    The segment from point j to j + 1 takes the mode at j + 1 (the mode that moved it there);
+    consecutive runs share their joining point, so the path has no gaps.
+    """
+    seg_mode = np.asarray(mode[1:], dtype=int)
+    cuts = np.flatnonzero(np.diff(seg_mode)) + 1
+    starts, ends = np.r_[0, cuts], np.r_[cuts, len(seg_mode)]
+    runs = [xy[a : b + 1] for a, b in zip(starts, ends, strict=True)]
+    return runs, [LogicMode(int(seg_mode[a])) for a in starts]
 
 
 def draw_city(ax: Axes, city: City, fig=None) -> None:
@@ -250,20 +264,22 @@ def _draw_end(ax: Axes, flight: Flight | None, outcome: str, colour: str | None)
 
 
 def _metrics_note(ax: Axes, flight: Flight) -> None:
+    """The flight's metrics in one small line between the title and the map."""
     m = flight.result.metrics
     clearance = f"{m.min_clearance_m:.1f} m" if math.isfinite(m.min_clearance_m) else "none"
+    changes = int(np.count_nonzero(np.diff(flight.mode)))
     ax.text(
-        0.01,
-        0.99,
-        f"path {m.path_length_m:.0f} m (straight {m.straight_line_m:.0f} m)\n"
-        f"min clearance {clearance}, max roll {m.max_roll_deg:.0f} deg\n"
-        f"waypoints {m.waypoints_reached}/{len(flight.mission.waypoints_ne_m)}, "
-        f"goal distance {m.goal_distance_m:.0f} m",
+        0.5,
+        1.01,
+        f"path {m.path_length_m:.0f} m (straight {m.straight_line_m:.0f} m), min clearance "
+        f"{clearance}, max roll {m.max_roll_deg:.0f} deg, waypoints {m.waypoints_reached}/"
+        f"{len(flight.mission.waypoints_ne_m)}, goal distance {m.goal_distance_m:.0f} m, "
+        f"{changes} mode changes",
         transform=ax.transAxes,
-        va="top",
+        ha="center",
+        va="bottom",
         fontsize=8,
-        bbox={"boxstyle": "round", "fc": "white", "ec": "#999999", "alpha": 0.9},
-        zorder=9,
+        color="#333333",
     )
 
 

@@ -138,24 +138,30 @@ def replace_dotted(obj: T, dotted_key: str, value: Any, source: str = "command l
     `value` is converted and validated as if it came from a file, so a CLI override gets the
     same one-line errors as a bad TOML key.
     """
-    head, _, rest = dotted_key.partition(".")
+    return _replace_path(obj, dotted_key.split("."), value, source, "")
+
+
+def _replace_path(obj: Any, parts: list[str], value: Any, source: str, parent: str) -> Any:
+    head, rest = parts[0], parts[1:]
+    full = f"{parent}{head}"
     fields = {f.name: f for f in dataclasses.fields(obj) if f.init}
     if head not in fields:
         raise ConfigError(
-            f"{source}: {dotted_key}: unknown key; expected one of {', '.join(sorted(fields))}"
+            f"{source}: {full}: unknown key; expected one of {', '.join(sorted(fields))}"
         )
     current = getattr(obj, head)
     if rest:
         if not dataclasses.is_dataclass(current):
-            raise ConfigError(f"{source}: {dotted_key}: {head} has no sub-keys")
-        new = replace_dotted(current, rest, value, source)
+            raise ConfigError(f"{source}: {full} has no sub-keys ({'.'.join(rest)})")
+        new = _replace_path(current, rest, value, source, f"{full}.")
     else:
         hint = typing.get_type_hints(type(obj))[head]
-        new = _convert(hint, value, source, dotted_key)
+        new = _convert(hint, value, source, full)
     try:
         return dataclasses.replace(obj, **{head: new})
     except ValueError as e:
-        raise ConfigError(f"{source}: {e}") from None
+        # __post_init__ messages start with the field name; prefix the table's path.
+        raise ConfigError(f"{source}: {parent}{e}") from None
 
 
 def parse_override(text: str) -> tuple[str, Any]:

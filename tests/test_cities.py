@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import shapely
+
 from sim3d.cities.generate import generate_city
 from sim3d.cities.mission import (
     check_mission,
@@ -19,7 +20,6 @@ from sim3d.cities.mission import (
 from sim3d.cities.model import City, ObstacleKind
 from sim3d.cities.registry import load_preset, preset_names, resolve_city_spec
 from sim3d.cities.spec import load_city_spec
-
 from sim3d.errors import ConfigError, MissionError, UnknownNameError
 from sim3d.world import World
 

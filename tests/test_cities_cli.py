@@ -6,8 +6,8 @@ import argparse
 
 import pytest
 import trimesh
-from sim3d.cities.registry import preset_names
 
+from sim3d.cities.registry import preset_names
 from sim3d.city_cli import add_city_parser
 from sim3d.errors import OutputError, UnknownNameError
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+
 from sim3d.controllers.conditioning import (
     LEFT,
     RIGHT,
@@ -19,7 +20,6 @@ from sim3d.controllers.conditioning import (
     pid_input,
     saturate,
 )
-
 from sim3d.frames import body_to_ned_matrix
 
 ALPHA = math.radians(40.0)

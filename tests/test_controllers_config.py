@@ -8,6 +8,7 @@ import math
 from pathlib import Path
 
 import pytest
+
 from sim3d.controllers import config as cc
 from sim3d.controllers.config import (
     JSBSIM_TUNED,
@@ -18,7 +19,6 @@ from sim3d.controllers.config import (
     UnknownPresetError,
     preset,
 )
-
 from sim3d.errors import ConfigError
 from sim3d.tomlconfig import from_mapping
 

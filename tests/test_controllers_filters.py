@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from filterpy.kalman import KalmanFilter
+
 from sim3d.controllers.config import FilterConfig
 from sim3d.controllers.filters import FilterpyKalmanCore, RangeFilter, RawRange
 

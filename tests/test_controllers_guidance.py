@@ -7,10 +7,10 @@ import math
 
 import numpy as np
 import pytest
+
 from sim3d.controllers.config import PAPER, FilterConfig, GuidanceConfig
 from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
 from sim3d.controllers.logic import LogicMode
-
 from sim3d.frames import body_to_ned_matrix
 
 DT_PULSE = 0.002

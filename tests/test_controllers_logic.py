@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from sim3d.controllers.logic import LogicMode, logic_command
 
 LIM = math.radians(30.0)

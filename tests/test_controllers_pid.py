@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import pytest
+
 from sim3d.controllers.config import PIDConfig
 from sim3d.controllers.pid import PID
 

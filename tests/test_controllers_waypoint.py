@@ -7,6 +7,7 @@ import math
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+
 from sim3d.controllers.config import PIDConfig
 from sim3d.controllers.waypoint import (
     HeadingAutopilot,

@@ -89,7 +89,7 @@ def test_catalog_refuses_a_model_without_the_autopilot_interface():
 
 
 def test_unknown_aircraft_is_a_clear_error():
-    with pytest.raises(UnknownNameError, match="unknown aircraft 'cessna'.*twinstar"):
+    with pytest.raises(UnknownNameError, match=r"unknown aircraft 'cessna'.*twinstar"):
         JSBSimFDM("cessna")
 
 

@@ -10,8 +10,8 @@ import pytest
 from matplotlib import colors
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
-from sim3d.controllers.logic import LogicMode
 
+from sim3d.controllers.logic import LogicMode
 from sim3d.errors import OutputError
 from sim3d.loop import Flight, build_city
 from sim3d.outcome import MissionMetrics, MissionResult, Outcome

@@ -8,8 +8,8 @@ import math
 import numpy as np
 import pytest
 import trimesh
-from sim3d.cities.model import ObstacleKind
 
+from sim3d.cities.model import ObstacleKind
 from sim3d.errors import ConfigError
 from sim3d.frames import body_to_ned_matrix, ned_to_enu
 from sim3d.rangefinder import (

@@ -7,9 +7,9 @@ import pytest
 import trimesh
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from sim3d.cities.model import ObstacleKind
 
 import sim3d.world as world_module
+from sim3d.cities.model import ObstacleKind
 from sim3d.world import World
 
 

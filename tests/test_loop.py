@@ -1,0 +1,212 @@
+"""The closed loop: rates on one clock, outcomes, metrics, determinism."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from sim3d.cities.generate import generate_city
+from sim3d.cities.spec import city_spec_from_mapping
+from sim3d.controllers.logic import LogicMode
+from sim3d.loop import MODES, fly
+from sim3d.outcome import Outcome
+from sim3d.recorder import MemoryRecorder
+from sim3d.scenario import Scenario, override
+from sim3d.state import AircraftState
+
+# A 600 x 300 m map with one 40 m tall slab across the way north at north 300..320 m.
+_SLAB_CITY = {
+    "name": "slab",
+    "layout": "explicit",
+    "extent_east_m": 300.0,
+    "extent_north_m": 600.0,
+    "walls": {"enabled": False},
+    "building": [
+        {"footprint_en_m": [[50, 300], [250, 300], [250, 320], [50, 320]], "height_m": 40.0}
+    ],  # a slab across the map, east 50..250 m
+    "mission": {
+        "start_north_m": 50.0,
+        "start_east_m": 150.0,
+        "altitude_m": 25.0,
+        "heading_deg": 0.0,
+        "waypoints": [[250.0, 150.0]],
+    },
+}
+
+
+def _city(**mission):
+    data = dict(_SLAB_CITY, mission={**_SLAB_CITY["mission"], **mission})
+    return generate_city(city_spec_from_mapping(data, "test"))
+
+
+def _scenario(**keys) -> Scenario:
+    s = Scenario()
+    for key, value in keys.items():
+        s = override(s, key.replace("__", "."), value, "test")
+    return s
+
+
+def test_reaches_a_waypoint_in_the_open():
+    flight = fly(_scenario(), city=_city())
+    assert flight.result.outcome is Outcome.REACHED
+    m = flight.result.metrics
+    assert m.waypoints_reached == 1
+    assert m.goal_distance_m <= 20.0  # the acceptance radius
+    # About 200 m at 10 m/s, less the acceptance radius.
+    assert 15.0 < m.time_s < 25.0
+    assert m.path_length_m == pytest.approx(
+        np.sum(
+            np.linalg.norm(
+                np.diff(np.vstack([[50.0, 150.0, -25.0], flight.pos_ned_m]), axis=0), axis=1
+            )
+        ),
+        rel=0.02,
+    )
+    # The slab's south face is at north 300 m; the waypoint is accepted 20 m short of 250 m.
+    assert m.min_clearance_m == pytest.approx(300.0 - flight.pos_ned_m[-1, 0], abs=0.5)
+    # Every tick is in exactly one mode.
+    assert sum(m.mode_time_s.values()) == pytest.approx(m.time_s, abs=0.05)
+    assert m.mode_time_s["autopilot"] > 0.5 * m.time_s
+
+
+def test_flying_into_a_slab_without_avoidance_is_a_collision():
+    flight = fly(
+        _scenario(controller__avoidance_pid__kp=0.0, controller__rate_weight_s=0.0),
+        city=_city(waypoints=[[500.0, 150.0]]),
+    )
+    assert flight.result.outcome is Outcome.COLLISION
+    assert flight.result.metrics.collided_with == "building"
+    # The sphere (0.71 m) touched the slab's south face at north 300 m.
+    assert flight.pos_ned_m[-1, 0] == pytest.approx(300.0 - 0.71, abs=0.3)
+    assert flight.result.metrics.min_clearance_m <= 0.71
+
+
+def test_time_limit_ends_in_timeout():
+    flight = fly(_scenario(mission__time_limit_s=5.0), city=_city())
+    assert flight.result.outcome is Outcome.TIMEOUT
+    assert flight.result.metrics.time_s == pytest.approx(5.0, abs=0.021)
+
+
+def test_rates_share_one_clock():
+    rec = MemoryRecorder()
+    fly(_scenario(mission__time_limit_s=2.0), city=_city(), recorder=rec)
+    ticks = np.array([s.time_s for s in rec.states])
+    np.testing.assert_allclose(np.diff(ticks), 0.02, atol=1e-9)  # 50 Hz control
+    pulses = np.concatenate([scan.time_s for scan in rec.scans])
+    np.testing.assert_allclose(np.diff(pulses), 0.002, atol=1e-9)  # 500 Hz, none lost
+    assert len(pulses) == round(ticks[-1] * 500)
+    assert all(len(scan.time_s) == 10 for scan in rec.scans)
+
+
+def test_pulses_see_interpolated_poses():
+    """Between two flight-model steps a pulse's beam origin lies between theirs."""
+    rec = MemoryRecorder()
+    fly(_scenario(mission__time_limit_s=1.0), city=_city(), recorder=rec)
+    origins_n = np.concatenate([scan.beam_origin_ned_m[:, 0, 0] for scan in rec.scans])
+    assert np.all(np.diff(origins_n) > 0.0)  # flying north: strictly increasing
+    np.testing.assert_allclose(np.diff(origins_n), 10.0 * 0.002, rtol=0.05)
+
+
+def test_avoids_a_slab_the_left_beam_sees():
+    """Flying north 25 m east of a slab's east end, the left beam sees it: the law turns away
+    (an avoidance mode is active) and flies past it to the waypoint."""
+    flight = fly(
+        _scenario(),
+        city=_city(start_east_m=275.0, waypoints=[[450.0, 275.0]]),
+    )
+    assert flight.result.outcome is Outcome.REACHED, flight.result.metrics
+    modes = {MODES[i] for i in flight.mode}
+    assert modes - {LogicMode.AUTOPILOT}  # an avoidance mode was active
+    assert flight.result.metrics.min_clearance_m > 5.0
+
+
+def test_same_scenario_gives_identical_flights():
+    s = _scenario(mission__time_limit_s=30.0)
+    a = fly(s, city=_city(waypoints=[[500.0, 150.0]]))
+    b = fly(s, city=_city(waypoints=[[500.0, 150.0]]))
+    for name in ("time_s", "pos_ned_m", "rpy_rad", "roll_cmd_rad", "mode"):
+        np.testing.assert_array_equal(getattr(a, name), getattr(b, name))
+    assert a.result == b.result
+
+
+class _StubFDM:
+    """A flight model that flies north and then does what `fail` says."""
+
+    min_airspeed_mps = 1.0
+
+    def __init__(self, fail: str, dt_s: float = 1 / 200):
+        self.dt_s, self.fail, self.t = dt_s, fail, 0.0
+
+    def reset(self, start):
+        self.pos = np.array([start.north_m, start.east_m, -start.altitude_m])
+        return self.state()
+
+    def set_bank_limit(self, _):
+        pass
+
+    def command(self, **_):
+        pass
+
+    def step(self, n=1):
+        for _ in range(n):
+            self.t += self.dt_s
+            self.pos = (
+                self.pos + np.array([10.0, 0.0, 5.0 if self.fail == "sink" else 0.0]) * self.dt_s
+            )
+
+    def state(self):
+        bad = self.fail == "nan" and self.t > 1.0
+        return AircraftState(
+            time_s=self.t,
+            pos_ned_m=self.pos.copy(),
+            vel_ned_mps=np.array([10.0, 0.0, 0.0]),
+            roll_rad=math.nan if bad else 0.0,
+            pitch_rad=0.0,
+            yaw_rad=0.0,
+            rates_body_radps=np.zeros(3),
+            airspeed_mps=10.0,
+            height_agl_m=-self.pos[2],
+        )
+
+
+def test_sinking_into_the_ground_is_ground():
+    flight = fly(_scenario(), city=_city(), fdm=_StubFDM("sink"))
+    assert flight.result.outcome is Outcome.GROUND
+    assert flight.result.metrics.collided_with == "ground"
+    assert flight.pos_ned_m[-1, 2] > -0.72
+
+
+def test_non_finite_state_is_diverged():
+    flight = fly(_scenario(), city=_city(), fdm=_StubFDM("nan"))
+    assert flight.result.outcome is Outcome.DIVERGED
+    assert flight.result.metrics.time_s == pytest.approx(1.0, abs=0.03)
+
+
+def test_interrupt_ends_cleanly_with_what_was_flown():
+    def stop(time_s, *_):
+        if time_s > 1.0:
+            raise KeyboardInterrupt
+
+    rec = MemoryRecorder()
+    flight = fly(_scenario(), city=_city(), recorder=rec, progress=stop)
+    assert flight.result.outcome is Outcome.INTERRUPTED
+    assert rec.result is flight.result  # the recorder was told the end
+    assert 1.0 < flight.result.metrics.time_s < 1.1
+
+
+def test_outcomes_have_distinct_exit_codes():
+    codes = [o.exit_code for o in Outcome]
+    assert len(set(codes)) == len(codes)
+    assert Outcome.REACHED.exit_code == 0
+
+
+def test_summary_json_has_the_promised_keys():
+    flight = fly(_scenario(mission__time_limit_s=3.0), city=_city())
+    d = flight.result.to_json_dict()
+    for key in ("outcome", "time_s", "path_length_m", "min_clearance_m", "goal_distance_m"):
+        assert key in d
+    assert d["outcome"] == "timeout"
+    assert replace(flight.result.metrics).time_s == d["time_s"]

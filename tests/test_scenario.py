@@ -1,0 +1,147 @@
+"""Scenario files and CLI overrides: defaults, validation, one value per quantity."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from sim3d.cities.generate import generate_city
+from sim3d.cities.registry import load_preset
+from sim3d.controllers.config import preset
+from sim3d.errors import ConfigError, MissionError, UnknownNameError
+from sim3d.scenario import (
+    MissionConfig,
+    Scenario,
+    guidance_config_for,
+    leaf_options,
+    load_scenario,
+    override,
+    resolve_mission,
+)
+
+
+def _write(tmp_path, text: str):
+    path = tmp_path / "s.toml"
+    path.write_text(text)
+    return path
+
+
+def test_defaults_are_the_readme_flight():
+    s = Scenario()
+    assert s.city == "grid_a"
+    assert s.controller == preset("jsbsim_tuned")
+    assert s.rates.fdm_steps_per_tick == 4
+    assert s.sensor.alpha_deg == 40.0
+
+
+def test_file_sets_nested_keys_and_controller_preset(tmp_path):
+    path = _write(
+        tmp_path,
+        """
+city = "grid_b"
+seed = 9
+controller_preset = "paper"
+[sensor]
+alpha_deg = 30.0
+[controller]
+d_safe_m = 35.0
+[controller.avoidance_pid]
+kp = 0.05
+[rates]
+fdm_hz = 100.0
+""",
+    )
+    s = load_scenario(path)
+    assert (s.city, s.seed, s.controller_preset) == ("grid_b", 9, "paper")
+    assert s.sensor.alpha_deg == 30.0
+    assert s.controller.d_safe_m == 35.0
+    assert s.controller.avoidance_pid.kp == 0.05
+    # Keys not given keep the paper preset's values.
+    assert s.controller.heading_pid == preset("paper").heading_pid
+    assert s.rates.fdm_steps_per_tick == 2
+
+
+@pytest.mark.parametrize(
+    ("text", "match"),
+    [
+        ("citty = 'grid_a'", r"s\.toml: citty: unknown key"),
+        ("[sensor]\nalpha_deg = 'wide'", r"sensor\.alpha_deg = 'wide': expected a number"),
+        ("[sensor]\nalpha_deg = nan", r"sensor\.alpha_deg = nan: expected a finite number"),
+        ("[sensor]\nalpha_deg = -5.0", r"sensor\.alpha_deg = -5\.0: expected in \(0, 180\)"),
+        ("[rates]\ncontrol_hz = 70.0", r"control_hz = 70\.0: expected a divisor of fdm_hz"),
+        ("[controller]\nalpha_deg = 30.0", r"set sensor\.alpha_deg instead"),
+        ("[controller]\nd_safe_m = 0.0", r"d_safe_m = 0\.0"),
+        ("[mission]\naltitude_m = -10.0", r"mission\.altitude_m = -10\.0: expected a number > 0"),
+        ("seed = -1", r"seed = -1: expected an integer >= 0"),
+        ("city = 'grid_a'\n[aircraft]\nfdm = 'xplane'", r"aircraft\.fdm = 'xplane': expected one"),
+        ("not toml at all [", r"malformed TOML"),
+    ],
+)
+def test_bad_files_get_one_line_naming_key_and_value(tmp_path, text, match):
+    with pytest.raises(ConfigError, match=match) as err:
+        load_scenario(_write(tmp_path, text))
+    assert "\n" not in str(err.value)
+
+
+def test_unknown_controller_preset_lists_the_presets(tmp_path):
+    with pytest.raises(UnknownNameError, match="jsbsim_tuned"):
+        load_scenario(_write(tmp_path, "controller_preset = 'fuzzy'"))
+
+
+def test_missing_file_is_a_config_error(tmp_path):
+    with pytest.raises(ConfigError, match="no such file"):
+        load_scenario(tmp_path / "nope.toml")
+
+
+def test_override_converts_and_validates_like_a_file():
+    s = override(Scenario(), "controller.logic_policy", "nearest", "--x")
+    assert s.controller.logic_policy == "nearest"
+    with pytest.raises(ConfigError, match=r"--x: controller\.logic_policy = 'best'"):
+        override(Scenario(), "controller.logic_policy", "best", "--x")
+    with pytest.raises(ConfigError, match=r"--x: sensor\.colour: unknown key"):
+        override(Scenario(), "sensor.colour", 1, "--x")
+
+
+def test_every_leaf_has_a_cli_option_with_its_default():
+    keys = {k for k, _, _ in leaf_options()}
+    assert "sensor.alpha_deg" in keys
+    assert "controller.avoidance_pid.kp" in keys
+    assert "mission.waypoints" in keys
+    # Quantities owned elsewhere are not offered twice.
+    assert "controller.alpha_deg" not in keys
+    assert "controller.airspeed_cmd_mps" not in keys
+    defaults = dict((k, v) for k, v, _ in leaf_options())
+    assert defaults["controller.avoidance_pid.kp"] == preset("jsbsim_tuned").avoidance_pid.kp
+
+
+def test_mission_resolves_from_the_city_default():
+    city = generate_city(load_preset("grid_a"))
+    m = resolve_mission(MissionConfig(), city)
+    assert (m.start_north_m, m.start_east_m) == (
+        city.mission.start_north_m,
+        city.mission.start_east_m,
+    )
+    assert m.heading_rad == pytest.approx(math.radians(city.mission.heading_deg))
+    # Default time limit: three times the straight-line flight, plus a minute.
+    assert m.time_limit_s == pytest.approx(3 * m.straight_line_m() / m.airspeed_mps + 60)
+
+
+def test_mission_points_inside_buildings_are_refused():
+    city = generate_city(load_preset("grid_a"))
+    b = city.buildings[0]
+    c = b.footprint.representative_point()
+    cfg = MissionConfig(waypoints=((c.y, c.x),), altitude_m=b.height_m / 2)
+    with pytest.raises(MissionError, match=r"waypoint 0 .* is inside building"):
+        resolve_mission(cfg, city)
+    with pytest.raises(MissionError, match="outside the map"):
+        resolve_mission(MissionConfig(start_north_m=-500.0), city)
+
+
+def test_controller_takes_alpha_from_the_sensor_and_speed_from_the_mission():
+    city = generate_city(load_preset("grid_a"))
+    s = override(Scenario(), "sensor.alpha_deg", 53.0, "t")
+    s = override(s, "mission.airspeed_mps", 13.0, "t")
+    m = resolve_mission(s.mission, city)
+    g = guidance_config_for(s, m)
+    assert (g.alpha_deg, g.airspeed_cmd_mps) == (53.0, 13.0)
