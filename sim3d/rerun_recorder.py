@@ -40,7 +40,7 @@ from sim3d.cities.model import ObstacleKind
 from sim3d.controllers.logic import LogicMode
 from sim3d.errors import OutputError
 from sim3d.frames import body_to_ned_matrices, ned_to_enu
-from sim3d.plot import MODE_STYLE
+from sim3d.plot import MODE_STYLE, mode_runs
 
 if TYPE_CHECKING:
     import trimesh
@@ -414,16 +414,11 @@ class RerunRecorder:
         )
 
     def _send_trail(self, pos_enu: np.ndarray, mode: np.ndarray, t_end_s: float) -> None:
-        """One piece of trail, cut where the logic mode changes, coloured by mode.
-
-        Segment j runs from point j to j + 1 (point 0 is the previous piece's last) and takes
-        the mode at its end.
-        """
+        """One piece of trail from the previous piece's last point, cut where the logic mode
+        changes and coloured by mode (the plot's `mode_runs`)."""
         points = np.vstack([self._trail_last_enu[None, :], pos_enu])
-        cuts = np.flatnonzero(np.diff(mode)) + 1
-        starts, ends = np.r_[0, cuts], np.r_[cuts, len(mode)]
-        strips = [points[a : b + 1] for a, b in zip(starts, ends, strict=True)]
-        colours = [_MODE_RGB[LogicMode(int(mode[a]))] for a in starts]
+        strips, modes = mode_runs(points, np.r_[mode[0], mode])
+        colours = [_MODE_RGB[m] for m in modes]
         self._rec.set_time(TIMELINE, duration=t_end_s)
         self._rec.log(
             f"world/trail/{self._trail_index:05d}",

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import struct
 from pathlib import Path
 
@@ -15,7 +16,14 @@ from sim3d.controllers.logic import LogicMode
 from sim3d.errors import OutputError
 from sim3d.loop import Flight, build_city
 from sim3d.outcome import MissionMetrics, MissionResult, Outcome
-from sim3d.plot import MODE_STYLE, flight_figure, flights_figure, plot_flight, plot_flights
+from sim3d.plot import (
+    MODE_STYLE,
+    flight_figure,
+    flights_figure,
+    mode_runs,
+    plot_flight,
+    plot_flights,
+)
 from sim3d.scenario import MissionConfig, Scenario, resolve_mission
 
 
@@ -76,15 +84,28 @@ def test_path_is_coloured_by_the_mode_at_each_point(city):
     fig = flight_figure(flight)
     ax = fig.axes[0]
     (paths,) = [c for c in ax.collections if isinstance(c, LineCollection)]
-    got = paths.get_colors()
-    expected = [colors.to_rgba(MODE_STYLE[LogicMode(m)][1]) for m in flight.mode[1:]]
-    np.testing.assert_allclose(got, expected)
+    runs, got = paths.get_segments(), paths.get_colors()
+    # autopilot, left, autopilot, right: four runs, joined end to start, covering the path
+    assert len(runs) == len(got) == 4
+    expected = [LogicMode.AUTOPILOT, LogicMode.LEFT, LogicMode.AUTOPILOT, LogicMode.RIGHT]
+    np.testing.assert_allclose(got, [colors.to_rgba(MODE_STYLE[m][1]) for m in expected])
+    for before, after in itertools.pairwise(runs):
+        np.testing.assert_allclose(before[-1], after[0])
+    assert sum(len(r) - 1 for r in runs) == len(flight.time_s) - 1
     labels = [t.get_text() for t in ax.get_legend().get_texts()]
     assert "autopilot: 30 s" in labels and "left PID (obstacle left): 10 s" in labels
     assert not any(label.startswith("both") for label in labels)  # modes never active
     assert "end: collision" in labels
     assert ax.get_xlabel() == "east (m)" and ax.get_ylabel() == "north (m)"
     assert "collision after 60 s" in ax.get_title()
+
+
+def test_mode_runs_give_each_segment_the_mode_at_its_end():
+    xy = np.arange(12.0).reshape(6, 2)
+    runs, modes = mode_runs(xy, np.array([0, 0, 1, 1, 0, 2]))
+    assert modes == [LogicMode.AUTOPILOT, LogicMode.LEFT, LogicMode.AUTOPILOT, LogicMode.RIGHT]
+    assert [len(r) for r in runs] == [2, 3, 2, 2]  # segments 0 | 1, 2 | 3 | 4
+    np.testing.assert_array_equal(runs[1], xy[1:4])
 
 
 def test_map_is_east_right_north_up(city):
