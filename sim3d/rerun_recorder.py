@@ -177,6 +177,7 @@ class RerunRecorder:
         # Read by the loop: the clearance it passes is exact up to here, inf (a gap) beyond.
         self.clearance_range_m = clearance_range_m
         self.web_url: str | None = None
+        self.live_error: str | None = None  # why streaming to a live viewer failed, if it did
         self._tmp_path: Path | None = None
         self._server: subprocess.Popen | None = None
         self._closed = False
@@ -434,6 +435,10 @@ class RerunRecorder:
         self._file_done = True
         try:
             self._rec.flush()
+        except RuntimeError as e:
+            # A live viewer that never connected fails the flush (rerun logs it too); the file
+            # sink is finalised below all the same: keep the recording.
+            self.live_error = str(e)
         finally:
             # Drops the file sink only (writing its footer); live sinks stay connected.
             rerun_bindings.finalize_deferred_sinks(recording=self._rec.to_native())
