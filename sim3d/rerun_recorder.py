@@ -488,7 +488,9 @@ def default_blueprint() -> rrb.Blueprint:
             plots,
             column_shares=[3, 2],
         ),
-        collapse_panels=True,
+        # Open on simulated time (text logs also carry the SDK's own wall-clock timeline).
+        rrb.TimePanel(timeline=TIMELINE, expanded=True),
+        collapse_panels=False,
     )
 
 
