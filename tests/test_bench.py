@@ -1,0 +1,67 @@
+"""tools/bench.py: a smoke run of the benchmark gives every figure the docs and JSON promise.
+
+Not a timed test: speed targets are measured by running the benchmark, never asserted here.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import sys
+from pathlib import Path
+
+import pytest
+
+_TOOLS = Path(__file__).resolve().parents[1] / "tools"
+
+
+@pytest.fixture(scope="module")
+def bench():
+    sys.path.insert(0, str(_TOOLS))  # bench imports its sibling bench_cities; workers too
+    spec = importlib.util.spec_from_file_location("bench", _TOOLS / "bench.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["bench"] = module  # the sweep's spawned workers unpickle bench._sweep_mission
+    spec.loader.exec_module(module)
+    return module
+
+
+@pytest.fixture(scope="module")
+def results(bench):
+    return bench.run(bench.SMOKE, progress=lambda _: None)
+
+
+def test_headline_figures_are_positive_finite(results):
+    for key in ("bare_jsbsim_rtf", "closed_loop_rtf", "closed_to_bare_ratio", "recorded_rtf"):
+        assert math.isfinite(results[key]) and results[key] > 0, key
+    assert math.isfinite(results["recording_slowdown"])
+    ratio = results["closed_loop_rtf"] / results["bare_jsbsim_rtf"]
+    assert results["closed_to_bare_ratio"] == pytest.approx(ratio)
+
+
+def test_stages_add_up_to_the_total(results, bench):
+    st = results["stages_ms_per_sim_s"]
+    parts = [k for k, _ in bench.STAGE_ROWS]
+    assert set(parts) <= set(st)
+    assert sum(st[k] for k in parts) == pytest.approx(st["total"], rel=1e-9)
+    for key in ("jsbsim", "ray_cast_pybullet", "filtering", "sensor_model", "loop_overhead"):
+        assert st[key] > 0, key
+
+
+def test_scaling_and_sweep_rows(results, bench):
+    (size,) = results["scaling"]
+    assert size["blocks"] == bench.SMOKE.city_blocks[0]
+    assert size["buildings"] > 0 and size["batch_rays"] == 100
+    assert size["batch_us"] > 0 and size["generate_s"] > 0 and size["load_s"] > 0
+    assert [s["workers"] for s in results["sweep"]] == [1, 2]
+    assert all(s["sim_s_per_wall_s"] > 0 for s in results["sweep"])
+
+
+def test_report_and_json(results, bench, tmp_path):
+    text = bench.report(results)
+    assert "bare JSBSim" in text and "closed loop, headless" in text and "sweep" in text.lower()
+    path = tmp_path / "bench.json"
+    path.write_text(json.dumps(results))
+    back = json.loads(path.read_text())
+    assert back["machine"]["cpu_model"]
+    assert back["repeats"]["closed_loop_rtf"]

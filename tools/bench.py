@@ -1,0 +1,525 @@
+"""Benchmark: the closed loop's real-time factor against bare JSBSim, per stage, and scaling.
+
+    python tools/bench.py [--quick] [--json FILE] [--repeats N] [--profile N]
+
+One run prints, side by side (issue 8):
+
+* bare JSBSim: steps per second of the scenario's airframe at the loop's step (1 / rates.fdm_hz),
+  autopilot on, only the roll command written between control periods;
+* the closed loop, headless: the default `grid_a` mission at the default rates (500 Hz pulses,
+  5 divergence rays per beam, Kalman filters, 50 Hz control), as a real-time factor (RTF:
+  simulated seconds per wall second) and as a ratio to bare JSBSim;
+* the same with a Rerun recording to a file, as a slowdown;
+* the time per simulated second of each stage, from one instrumented mission: the stages'
+  methods are wrapped with `time.perf_counter_ns` timers here, the loop itself is untouched;
+* scaling: the loop's 100-ray batch at about 100, 1,000 and 10,000 buildings, city generation
+  and PyBullet load at those sizes, and sweep throughput on 1 and 2 worker processes.
+
+Every figure is the median over repeats. `--json FILE` writes them for machines; `--quick` takes
+under a minute. Not a test: the numbers depend on the machine (and on its load, which is
+recorded). docs/benchmarks.md holds a reference run and explains the figures.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import cProfile
+import dataclasses
+import functools
+import io
+import json
+import math
+import os
+import platform
+import pstats
+import resource
+import subprocess
+import sys
+import tempfile
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from importlib import metadata
+from multiprocessing import get_context
+from pathlib import Path
+
+import numpy as np
+
+from sim3d import jsbsim_props as jp
+from sim3d.cities.generate import generate_city
+from sim3d.controllers.filters import RangeFilter
+from sim3d.controllers.guidance import GuidanceLaw
+from sim3d.fdm import FlightStart, JSBSimFDM
+from sim3d.loop import build_city, fly
+from sim3d.rangefinder import RangefinderConfig, Rangefinders
+from sim3d.scenario import MissionConfig, Scenario, resolve_mission
+from sim3d.world import World
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))  # sibling tools, run as a script or not
+from bench_cities import grid_city_spec, street_point, timed
+
+# Targets of issue 8.
+TARGET_RATIO = 0.5
+TARGET_RTF = 100.0
+TARGET_RECORDING_SLOWDOWN = 0.25
+# Grid sizes (blocks per side) of tools/bench_cities.py's grid_a-style city: ~100, ~1,000 and
+# ~10,000 buildings.
+CITY_BLOCKS = (4, 12, 40)
+
+
+@dataclass(frozen=True)
+class Settings:
+    """How much to measure. `time_limit_s` None flies the default mission to its end."""
+
+    repeats: int
+    bare_seconds: float
+    time_limit_s: float | None
+    city_blocks: tuple[int, ...]
+    city_repeats: int
+    ray_repeats: int
+    sweep_missions: int
+    sweep_time_limit_s: float | None
+
+
+FULL = Settings(5, 120.0, None, CITY_BLOCKS, 3, 300, 4, None)
+QUICK = Settings(3, 30.0, 60.0, CITY_BLOCKS[:2], 1, 100, 2, 30.0)
+SMOKE = Settings(1, 1.0, 2.0, CITY_BLOCKS[:1], 1, 5, 1, 1.0)  # tests: seconds, not minutes
+
+
+# -- the machine --------------------------------------------------------------------------------
+
+
+def machine_info() -> dict[str, object]:
+    """CPU model and cores, library versions and the load average, for the record."""
+    model = platform.processor() or platform.machine()
+    with contextlib.suppress(OSError, subprocess.SubprocessError):
+        out = subprocess.run(["lscpu"], capture_output=True, text=True, check=True).stdout
+        for line in out.splitlines():
+            if line.startswith("Model name:"):
+                model = line.split(":", 1)[1].strip()
+    versions = {}
+    for package in ("numpy", "pybullet", "jsbsim", "rerun-sdk", "trimesh"):
+        try:
+            versions[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            versions[package] = "absent"
+    return {
+        "cpu_model": model,
+        "logical_cpus": os.cpu_count(),
+        "usable_cpus": len(os.sched_getaffinity(0)),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "load_average_1min": os.getloadavg()[0],
+        **versions,
+    }
+
+
+# -- bare JSBSim ----------------------------------------------------------------------------------
+
+
+def bench_bare_jsbsim(scenario: Scenario, city, seconds: float) -> dict[str, float]:
+    """Bare JSBSim at the loop's step: the mission's start, the autopilot flying, a slowly
+    weaving roll command written once per control period, nothing else in Python."""
+    mission = resolve_mission(scenario.mission, city)
+    fdm = JSBSimFDM(scenario.aircraft.name, dt_s=1.0 / scenario.rates.fdm_hz)
+    fdm.reset(
+        FlightStart(
+            mission.start_north_m,
+            mission.start_east_m,
+            mission.altitude_m,
+            mission.heading_rad,
+            mission.airspeed_mps,
+        )
+    )
+    # The raw executive and property node: the floor, without even JSBSimFDM.step's checks.
+    run = fdm._fdm.run  # bench-only access to the JSBSim executive
+    roll_node = fdm.props.node(jp.ROLL_CMD)
+    n = scenario.rates.fdm_steps_per_tick
+    ticks = round(seconds * scenario.rates.control_hz)
+    commands = [0.3 * math.sin(0.2 * math.pi * i / scenario.rates.control_hz) for i in range(ticks)]
+    t0 = time.perf_counter_ns()
+    for cmd in commands:
+        roll_node.set_double_value(cmd)
+        for _ in range(n):
+            run()
+    wall_s = (time.perf_counter_ns() - t0) * 1e-9
+    steps = ticks * n
+    return {
+        "steps_per_s": steps / wall_s,
+        "us_per_step": wall_s / steps * 1e6,
+        "rtf": steps * fdm.dt_s / wall_s,
+    }
+
+
+# -- the closed loop ------------------------------------------------------------------------------
+
+
+def fly_timed(scenario: Scenario, city, recorder=None) -> tuple[float, float, object]:
+    """(wall s, simulated s, flight) of one `fly`, with the city already generated."""
+    t0 = time.perf_counter_ns()
+    flight = fly(scenario, recorder=recorder, city=city)
+    if recorder is not None:
+        recorder.close()  # finishing the file is part of recording's cost
+    wall_s = (time.perf_counter_ns() - t0) * 1e-9
+    return wall_s, flight.result.metrics.time_s, flight
+
+
+def fly_recorded(scenario: Scenario, city, folder: Path, i: int) -> tuple[float, float, int]:
+    """`fly_timed` with a RerunRecorder writing an .rrd; also returns the file's size in bytes."""
+    from sim3d.rerun_recorder import RerunRecorder
+
+    path = folder / f"bench_{i}.rrd"
+    wall_s, sim_s, _ = fly_timed(scenario, city, RerunRecorder(path=path))
+    size = path.stat().st_size
+    path.unlink()
+    return wall_s, sim_s, size
+
+
+# -- per-stage instrumentation --------------------------------------------------------------------
+
+
+class StageClock:
+    """Exclusive wall time per stage: a nested stage's time is not also its caller's."""
+
+    def __init__(self) -> None:
+        self.ns: dict[str, int] = {}
+        self.calls: dict[str, int] = {}
+        self._stack: list[list[int]] = []  # [start ns, children's ns]
+
+    def wrap(self, stage: str, fn):
+        clock, stack, now = self, self._stack, time.perf_counter_ns
+
+        @functools.wraps(fn)
+        def timed_call(*args, **kwargs):
+            stack.append([now(), 0])
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                start, children = stack.pop()
+                elapsed = now() - start
+                clock.ns[stage] = clock.ns.get(stage, 0) + elapsed - children
+                clock.calls[stage] = clock.calls.get(stage, 0) + 1
+                if stack:
+                    stack[-1][1] += elapsed
+
+        return timed_call
+
+
+# (owner, attribute, stage): what each stage of the loop calls. Setup is timed to be excluded.
+def _instrumented_points():
+    import sim3d.world as world_module
+
+    return (
+        (JSBSimFDM, "__init__", "setup"),
+        (JSBSimFDM, "reset", "setup"),
+        (World, "__init__", "setup"),
+        (JSBSimFDM, "step", "jsbsim"),
+        (JSBSimFDM, "state", "state_read"),
+        (Rangefinders, "pulse_times", "sensor_model"),
+        (Rangefinders, "rays", "sensor_model"),
+        (Rangefinders, "measure", "sensor_model"),
+        (World, "cast_rays", "ray_cast_python"),
+        (world_module.pybullet, "rayTestBatch", "ray_cast_pybullet"),
+        (World, "nearest_obstacle", "clearance"),
+        (RangeFilter, "feed", "filtering"),
+        (GuidanceLaw, "step", "guidance_rest"),
+    )
+
+
+@contextlib.contextmanager
+def instrumented(clock: StageClock):
+    """Temporarily replace the stages' methods with timed ones (restored on exit)."""
+    saved = []
+    try:
+        for owner, name, stage in _instrumented_points():
+            original = getattr(owner, name)
+            saved.append((owner, name, original))
+            setattr(owner, name, clock.wrap(stage, original))
+        yield clock
+    finally:
+        for owner, name, original in reversed(saved):
+            setattr(owner, name, original)
+
+
+def _wrapper_cost_ns() -> float:
+    """What one timed call adds over a plain call (subtracted from the loop's own time)."""
+    clock = StageClock()
+
+    def plain():
+        return None
+
+    wrapped = clock.wrap("x", plain)
+    n = 200_000
+    t0 = time.perf_counter_ns()
+    for _ in range(n):
+        plain()
+    t1 = time.perf_counter_ns()
+    for _ in range(n):
+        wrapped()
+    t2 = time.perf_counter_ns()
+    return max((t2 - t1) - (t1 - t0), 0) / n
+
+
+STAGE_ROWS = (
+    ("jsbsim", "JSBSim steps (FGFDMExec.run)"),
+    ("state_read", "state reads (JSBSimFDM.state)"),
+    ("ray_cast_pybullet", "ray casts: pybullet.rayTestBatch"),
+    ("ray_cast_python", "ray casts: World.cast_rays, Python side"),
+    ("sensor_model", "sensor model (pulse times, ray poses, returns)"),
+    ("filtering", "filtering (Kalman tracks, RangeFilter.feed)"),
+    ("guidance_rest", "rest of flight software (guidance law)"),
+    ("clearance", "clearance query (World.nearest_obstacle)"),
+    ("loop_overhead", "loop's own work (poses, interpolation, metrics)"),
+    ("instrumentation", "timers of this benchmark (estimated)"),
+)
+
+
+def profile_stages(scenario: Scenario, city) -> dict[str, float]:
+    """Milliseconds per simulated second of each stage over one mission, setup excluded."""
+    clock = StageClock()
+    with instrumented(clock):
+        wall_s, sim_s, flight = fly_timed(scenario, city)
+    per_call_ns = _wrapper_cost_ns()
+    total_ns = wall_s * 1e9 - clock.ns.get("setup", 0)
+    stages = {k: v for k, v in clock.ns.items() if k != "setup"}
+    instrumentation_ns = per_call_ns * sum(clock.calls.values())
+    stages["instrumentation"] = instrumentation_ns
+    stages["loop_overhead"] = total_ns - sum(stages.values())
+    ms_per_sim_s = {k: v / 1e6 / sim_s for k, v in stages.items()}
+    ms_per_sim_s["total"] = total_ns / 1e6 / sim_s
+    ms_per_sim_s["setup_ms"] = clock.ns.get("setup", 0) / 1e6
+    ms_per_sim_s["ticks"] = float(len(flight.time_s))
+    return ms_per_sim_s
+
+
+def cprofile_top(scenario: Scenario, city, n: int) -> str:
+    """cProfile's top `n` functions by own time over one mission, as text."""
+    profiler = cProfile.Profile()
+    profiler.enable()
+    fly(scenario, city=city)
+    profiler.disable()
+    out = io.StringIO()
+    pstats.Stats(profiler, stream=out).strip_dirs().sort_stats("tottime").print_stats(n)
+    return out.getvalue()
+
+
+# -- scaling --------------------------------------------------------------------------------------
+
+
+def loop_batch(point_ned_m: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """The loop's per-tick batch at a point: 10 pulses x 2 beams x 5 rays, flying north."""
+    sensor = Rangefinders(RangefinderConfig(), np.random.default_rng(0))
+    times = sensor.pulse_times(0.0, 0.02)
+    pos = point_ned_m + np.outer(times, [10.0, 0.0, 0.0])  # 10 m/s northward
+    rays = sensor.rays(times, pos, np.zeros((len(times), 3)))
+    return rays.origins_ned_m, rays.directions_ned, sensor.config.max_range_m
+
+
+def bench_city_size(blocks: int, settings: Settings) -> dict[str, float]:
+    """Generation, load and the loop's query costs for a grid city of blocks x blocks."""
+    spec = grid_city_spec(blocks)
+    gen_s = timed(lambda: generate_city(spec), settings.city_repeats)
+    city = generate_city(spec)
+    load_s = timed(lambda: World.from_city(city).close(), settings.city_repeats)
+    origins, directions, max_range_m = loop_batch(street_point(city))
+    point = street_point(city)
+    with World.from_city(city) as world:
+        cast_s = timed(
+            lambda: world.cast_rays(origins, directions, max_range_m, check_inside=False),
+            settings.ray_repeats,
+        )
+        clearance_s = timed(lambda: world.nearest_obstacle(point, 20.0), settings.ray_repeats)
+    return {
+        "blocks": blocks,
+        "buildings": len(city.buildings),
+        "triangles": sum(len(m.faces) for m in city.meshes_enu.values()),
+        "generate_s": gen_s,
+        "load_s": load_s,
+        "batch_rays": len(origins),
+        "batch_us": cast_s * 1e6,
+        "clearance_us": clearance_s * 1e6,
+    }
+
+
+# -- sweep ----------------------------------------------------------------------------------------
+
+
+def _sweep_mission(seed: int, time_limit_s: float | None) -> float:
+    """One sweep job (in a worker process): build the seed's city, fly it; simulated seconds."""
+    scenario = Scenario(seed=seed, mission=MissionConfig(time_limit_s=time_limit_s))
+    return fly(scenario).result.metrics.time_s
+
+
+def _warm(_: int) -> int:
+    return os.getpid()
+
+
+def bench_sweep(workers: int, settings: Settings) -> dict[str, float]:
+    """Missions (grid_a, seeds 1..N, city built in the worker) per wall second on `workers`
+    processes; the pool is started and its imports are done before the clock starts."""
+    seeds = list(range(1, settings.sweep_missions * workers + 1))
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
+        list(pool.map(_warm, range(workers)))
+        t0 = time.perf_counter_ns()
+        sim = list(pool.map(_sweep_mission, seeds, [settings.sweep_time_limit_s] * len(seeds)))
+        wall_s = (time.perf_counter_ns() - t0) * 1e-9
+    return {
+        "workers": workers,
+        "missions": len(seeds),
+        "wall_s": wall_s,
+        "missions_per_min": len(seeds) / wall_s * 60.0,
+        "sim_s_per_wall_s": sum(sim) / wall_s,
+    }
+
+
+# -- the run --------------------------------------------------------------------------------------
+
+
+def _median(values) -> float:
+    return float(np.median(np.asarray(values, dtype=float)))
+
+
+def run(settings: Settings, progress=print) -> dict[str, object]:
+    """Measure everything; a dict of medians (and the raw repeats) ready for JSON."""
+    results: dict[str, object] = {
+        "machine": machine_info(),
+        "settings": dataclasses.asdict(settings),
+    }
+    scenario = Scenario(mission=MissionConfig(time_limit_s=settings.time_limit_s))
+    city = build_city(scenario)
+    fly_timed(scenario, city)  # warm-up: imports, caches
+
+    progress("bare JSBSim ...")
+    bare = [
+        bench_bare_jsbsim(scenario, city, settings.bare_seconds) for _ in range(settings.repeats)
+    ]
+    progress("closed loop, headless ...")
+    loop = [fly_timed(scenario, city)[:2] for _ in range(settings.repeats)]
+    progress("closed loop, recording to a file ...")
+    with tempfile.TemporaryDirectory() as folder:
+        fly_recorded(scenario, city, Path(folder), -1)  # warm-up: rerun's first recording
+        recorded = [fly_recorded(scenario, city, Path(folder), i) for i in range(settings.repeats)]
+    progress("stages ...")
+    stages = [profile_stages(scenario, city) for _ in range(settings.repeats)]
+
+    bare_rtf = _median([b["rtf"] for b in bare])
+    loop_rtf = [sim / wall for wall, sim in loop]
+    rec_rtf = [sim / wall for wall, sim, _ in recorded]
+    results.update(
+        {
+            "bare_jsbsim_rtf": bare_rtf,
+            "bare_jsbsim_steps_per_s": _median([b["steps_per_s"] for b in bare]),
+            "bare_jsbsim_us_per_step": _median([b["us_per_step"] for b in bare]),
+            "fdm_hz": scenario.rates.fdm_hz,
+            "mission_sim_s": loop[0][1],
+            "closed_loop_wall_s": _median([wall for wall, _ in loop]),
+            "closed_loop_rtf": _median(loop_rtf),
+            "closed_to_bare_ratio": _median(loop_rtf) / bare_rtf,
+            "recorded_rtf": _median(rec_rtf),
+            # Each repeat pairs with the headless median; > 0 means slower.
+            "recording_slowdown": _median(loop_rtf) / _median(rec_rtf) - 1.0,
+            "recording_bytes": _median([size for _, _, size in recorded]),
+            "stages_ms_per_sim_s": {k: _median([s[k] for s in stages]) for k in stages[0]},
+            "repeats": {
+                "bare_jsbsim_rtf": [b["rtf"] for b in bare],
+                "closed_loop_rtf": loop_rtf,
+                "recorded_rtf": rec_rtf,
+            },
+        }
+    )
+    progress("city sizes ...")
+    results["scaling"] = [bench_city_size(b, settings) for b in settings.city_blocks]
+    progress("sweep ...")
+    results["sweep"] = [bench_sweep(w, settings) for w in (1, 2)]
+    results["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return results
+
+
+def _verdict(ok: bool) -> str:
+    return "meets target" if ok else "MISSES target"
+
+
+def report(r: dict) -> str:
+    """The table for people."""
+    m = r["machine"]
+    lines = [
+        f"machine: {m['cpu_model']}, {m['usable_cpus']} usable CPUs, python {m['python']}, "
+        f"numpy {m['numpy']}, pybullet {m['pybullet']}, jsbsim {m['jsbsim']}, "
+        f"rerun {m['rerun-sdk']}; load average at start {m['load_average_1min']:.2f}",
+        f"medians of {r['settings']['repeats']} repeats; mission {r['mission_sim_s']:.1f} "
+        "simulated s (grid_a, default rates)",
+        "",
+        f"{'':44} {'RTF':>8} {'ratio':>7}",
+        f"{'bare JSBSim (' + format(r['fdm_hz'], 'g') + ' Hz)':44} {r['bare_jsbsim_rtf']:8.0f}"
+        f" {1.0:7.2f}   ({r['bare_jsbsim_us_per_step']:.2f} us per step)",
+        f"{'closed loop, headless':44} {r['closed_loop_rtf']:8.1f} "
+        f"{r['closed_to_bare_ratio']:7.3f}   "
+        f"ratio {_verdict(r['closed_to_bare_ratio'] >= TARGET_RATIO)} {TARGET_RATIO}; "
+        f"RTF {_verdict(r['closed_loop_rtf'] >= TARGET_RTF)} {TARGET_RTF:g}",
+        f"{'closed loop, Rerun recording to a file':44} {r['recorded_rtf']:8.1f} "
+        f"{r['recorded_rtf'] / r['bare_jsbsim_rtf']:7.3f}   "
+        f"{100 * r['recording_slowdown']:+.0f}% "
+        f"({_verdict(r['recording_slowdown'] <= TARGET_RECORDING_SLOWDOWN)} "
+        f"+{100 * TARGET_RECORDING_SLOWDOWN:.0f}%), "
+        f"{r['recording_bytes'] / 1e6:.1f} MB",
+        "",
+        f"{'stage (one instrumented mission)':52} {'ms/sim s':>9} {'us/tick':>8} {'share':>6}",
+    ]
+    st = r["stages_ms_per_sim_s"]
+    per_tick = st["ticks"] / r["mission_sim_s"]  # ticks per simulated second
+    for key, label in STAGE_ROWS:
+        v = st.get(key, 0.0)
+        lines.append(f"{label:52} {v:9.2f} {v * 1e3 / per_tick:8.1f} {100 * v / st['total']:5.1f}%")
+    lines.append(
+        f"{'total (setup of ' + format(st['setup_ms'], '.0f') + ' ms excluded)':52} "
+        f"{st['total']:9.2f} {st['total'] * 1e3 / per_tick:8.1f}"
+    )
+    lines += [
+        "",
+        f"{'blocks':>6} {'buildings':>9} {'triangles':>9} {'generate s':>10} {'load s':>7} "
+        f"{'100-ray batch us':>16} {'clearance us':>12}",
+    ]
+    for s in r["scaling"]:
+        lines.append(
+            f"{s['blocks']:>6} {s['buildings']:>9} {s['triangles']:>9} {s['generate_s']:>10.2f}"
+            f" {s['load_s']:>7.2f} {s['batch_us']:>16.1f} {s['clearance_us']:>12.1f}"
+        )
+    lines += [
+        "",
+        "sweep: grid_a missions of seeds 1..N, each worker building its city",
+        f"{'workers':>7} {'missions':>8} {'missions/min':>12} {'sim s/wall s':>12}",
+    ]
+    for s in r["sweep"]:
+        lines.append(
+            f"{s['workers']:>7} {s['missions']:>8} {s['missions_per_min']:>12.1f}"
+            f" {s['sim_s_per_wall_s']:>12.1f}"
+        )
+    lines.append(f"\npeak RSS {r['peak_rss_mb']:.0f} MB")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="under a minute: shorter runs")
+    parser.add_argument("--json", type=Path, metavar="FILE", help="also write results as JSON")
+    parser.add_argument("--repeats", type=int, help="repeats per figure (median kept)")
+    parser.add_argument(
+        "--profile", type=int, metavar="N", default=0, help="also print cProfile's top N functions"
+    )
+    args = parser.parse_args(argv)
+    settings = QUICK if args.quick else FULL
+    if args.repeats:
+        settings = dataclasses.replace(settings, repeats=args.repeats)
+    results = run(settings, progress=lambda s: print(s, file=sys.stderr, flush=True))
+    print(report(results))
+    if args.profile:
+        scenario = Scenario(mission=MissionConfig(time_limit_s=settings.time_limit_s))
+        print()
+        print(cprofile_top(scenario, build_city(scenario), args.profile))
+    if args.json:
+        args.json.write_text(json.dumps(results, indent=2) + "\n")
+
+
+if __name__ == "__main__":
+    main()
