@@ -32,9 +32,9 @@ def build_parser() -> argparse.ArgumentParser:
 def _subcommands():
     """Each subcommand module exposes `add_parser(subparsers)`; imported lazily so `--help` is
     fast and a broken optional piece cannot stop the others."""
-    from sim3d import city_cli, fly_cli
+    from sim3d import city_cli, fly_cli, sweep_cli
 
-    return [fly_cli.add_parser, city_cli.add_city_parser]
+    return [fly_cli.add_parser, city_cli.add_city_parser, sweep_cli.add_parser]
 
 
 def main(argv: Sequence[str] | None = None) -> int:

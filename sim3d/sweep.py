@@ -1,0 +1,380 @@
+"""Sweeps: many missions over seeds of a city family, a grid of parameters and ablations.
+
+A sweep is a `SweepPlan`: settings (the cartesian product of the swept parameter values, times
+the baseline and each named ablation) crossed with run indices 0..N-1. A task is one
+(setting, run) pair and flies one mission in a worker; the result is one flat row (a dict).
+
+Seeds, and why results pair up: run i's mission seed is
+``SeedSequence(root_seed, spawn_key=(i,)).generate_state(1)[0]`` (the same integer as
+``SeedSequence(root_seed).spawn(n)[i]`` would give, whatever n). It is the city's seed and the
+root of the loop's random streams (``sim3d fly --seed``), and it seeds the generator that draws
+the free start/goal pair. So run i flies the same city from the same start to the same goal in
+every setting (unless a setting changes the city itself, e.g. ``street_m``): settings compare
+paired, mission for mission. The row is a pure function of (plan, setting, run): the worker
+count and the finish order cannot change it (only ``wall_s`` is measured, not computed).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import json
+import math
+import time
+import traceback
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from sim3d.cities.registry import resolve_city_spec
+from sim3d.cities.spec import CitySpec
+from sim3d.errors import ConfigError, UnknownNameError
+from sim3d.scenario import Scenario, override
+from sim3d.tomlconfig import parse_override, replace_dotted
+
+# Friendly parameter names -> scenario keys, or city-spec keys (prefix "city.").
+ALIASES: dict[str, str] = {
+    "alpha_deg": "sensor.alpha_deg",
+    "d_safe_m": "controller.d_safe_m",
+    "airspeed_mps": "mission.airspeed_mps",
+    "noise_std_m": "sensor.noise_std_m",
+    "logic_policy": "controller.logic_policy",
+    "fdm": "aircraft.fdm",
+    "street_m": "city.grid.street_m",
+    "block_m": "city.grid.block_m",
+    "clutter_spacing_m": "city.clutter.spacing_m",
+    "clutter_fill": "city.clutter.fill_fraction",
+}
+CITY_PREFIX = "city."  # keys of the city spec (applied before generation), not the scenario
+
+# Named ablations: each switches one part of the law off (or swaps it) against the baseline.
+ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
+    "no_transform": (("controller.transform_enabled", False),),
+    "no_filter": (("controller.filtering_enabled", False),),
+    "policy_sum": (("controller.logic_policy", "sum"),),
+    "policy_nearest": (("controller.logic_policy", "nearest"),),
+    "kinematic": (("aircraft.fdm", "kinematic"),),
+}
+BASELINE = "baseline"
+
+# The start/goal generator's stream, beside the loop's (seed_streams spawns from the same seed).
+_START_GOAL_STREAM = 0x5EED
+
+
+@dataclass(frozen=True)
+class MissionDraw:
+    """How each run's start and goal are drawn (metres)."""
+
+    distance_m: float = 600.0  # straight line start to goal
+    tolerance_m: float = 50.0  # the distance varies uniformly by up to this much
+    min_clearance_m: float = 15.0  # of both points from every obstacle and the map-edge wall
+    # The first runway_m along the initial heading (toward the goal) keep runway_clearance_m
+    # from every obstacle: no mission starts facing a wall closer than the aircraft can turn
+    # (radius about v^2 / (g tan 30 deg) = 18 m at 10 m/s), which would test the draw, not the law.
+    runway_m: float = 60.0
+    runway_clearance_m: float = 5.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.distance_m) and self.distance_m > 0):
+            raise ConfigError(f"--distance-m {self.distance_m}: expected a distance > 0 m")
+        if not 0 <= self.tolerance_m < self.distance_m:
+            raise ConfigError(f"--tolerance-m {self.tolerance_m}: expected in [0, distance_m)")
+        if not self.min_clearance_m >= 0:
+            raise ConfigError(f"--min-clearance-m {self.min_clearance_m}: expected >= 0 m")
+        if not (0 <= self.runway_m <= self.distance_m and self.runway_clearance_m >= 0):
+            raise ConfigError(
+                f"runway_m {self.runway_m}: expected in [0, distance_m], clearance >= 0"
+            )
+
+
+@dataclass(frozen=True)
+class Param:
+    """One swept parameter: the name the user gave, the key it sets, its values in order."""
+
+    name: str
+    key: str  # a scenario dotted key, or "city.<spec key>"
+    values: tuple[Any, ...]
+
+
+@dataclass(frozen=True)
+class Setting:
+    """One point of the grid: a value per swept parameter, and an ablation (or the baseline)."""
+
+    id: str  # "alpha_deg=30;d_safe_m=40;ablate=no_filter", or "baseline"
+    values: tuple[tuple[str, Any], ...]  # (param name, value), in the order of --param
+    ablation: str = BASELINE
+
+
+@dataclass(frozen=True)
+class SweepTask:
+    """Everything one worker needs for one mission (picklable: frozen dataclasses only)."""
+
+    setting_id: str
+    run: int
+    seed: int
+    scenario: Scenario  # the setting's scenario; the mission's start and goal are drawn here
+    city_spec: CitySpec  # with the setting's city keys applied
+    draw: MissionDraw
+    columns: tuple[tuple[str, Any], ...]  # (column, value) to copy into the row: the setting
+
+
+def mission_seed(root_seed: int, run: int) -> int:
+    """Run `run`'s seed: the city's and every stream's (see the module docstring)."""
+    ss = np.random.SeedSequence(root_seed, spawn_key=(run,))
+    return int(ss.generate_state(1, np.uint32)[0])
+
+
+def resolve_param_name(name: str) -> str:
+    """A --param name (alias or dotted key) -> the key it sets; UnknownNameError if neither."""
+    key = ALIASES.get(name, name)
+    if key.startswith(CITY_PREFIX):
+        _check_key(CitySpec(name="check"), key[len(CITY_PREFIX) :], name)
+        return key
+    if key in ("city", "seed"):
+        raise ConfigError(f"--param {name}: the city is --city and seeds come from --seed")
+    if key != "controller_preset":
+        _check_key(Scenario(), key, name)
+    return key
+
+
+def _check_key(obj: Any, dotted: str, name: str) -> None:
+    for part in dotted.split("."):
+        fields = {f.name for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(obj) else ()
+        if part not in fields:
+            raise UnknownNameError(
+                f"--param {name}: unknown parameter; expected an alias "
+                f"({', '.join(sorted(ALIASES))}), a scenario key like sensor.alpha_deg, "
+                "or a city spec key like city.grid.street_m"
+            )
+        obj = getattr(obj, part)
+
+
+def parse_param(text: str) -> Param:
+    """``NAME=V1,V2,...`` -> a `Param` (values read as TOML, bare words as strings)."""
+    name, sep, raw = text.partition("=")
+    name = name.strip()
+    if not sep or not name or not raw.strip():
+        raise ConfigError(f"--param {text!r}: expected NAME=V1,V2,..., e.g. alpha_deg=20,30,40")
+    key = resolve_param_name(name)
+    values = []
+    for item in raw.split(","):
+        if not item.strip():
+            raise ConfigError(f"--param {text!r}: empty value; expected NAME=V1,V2,...")
+        values.append(parse_override(f"{name}={item}")[1])
+    if len(set(map(repr, values))) != len(values):
+        raise ConfigError(f"--param {text!r}: a value is repeated")
+    return Param(name, key, tuple(values))
+
+
+def check_ablation(name: str) -> str:
+    if name not in ABLATIONS:
+        raise UnknownNameError(
+            f"--ablate {name}: no such ablation; expected one of {', '.join(ABLATIONS)}"
+        )
+    return name
+
+
+def make_settings(params: tuple[Param, ...], ablations: tuple[str, ...]) -> tuple[Setting, ...]:
+    """The grid: every combination of parameter values, each with the baseline and ablations."""
+    names = [p.name for p in params]
+    if len(set(names)) != len(names):
+        raise ConfigError(f"--param: a parameter is given twice ({', '.join(names)})")
+    settings = []
+    for combo in itertools.product(*(p.values for p in params)):
+        values = tuple(zip(names, combo, strict=True))
+        for ablation in (BASELINE, *dict.fromkeys(ablations)):
+            parts = [f"{n}={_fmt(v)}" for n, v in values]
+            if ablation != BASELINE:
+                parts.append(f"ablate={ablation}")
+            settings.append(Setting(";".join(parts) or BASELINE, values, ablation))
+    return tuple(settings)
+
+
+def _fmt(value: Any) -> str:
+    return f"{value:g}" if isinstance(value, float) else str(value)
+
+
+@dataclass(frozen=True)
+class SweepPlan:
+    """A whole sweep: base scenario, fixed overrides, the grid, runs, seeds, the mission draw."""
+
+    base: Scenario  # --scenario file (or defaults) with --city applied
+    fixed: tuple[tuple[str, Any], ...]  # scenario keys set for every setting (--sensor.x V)
+    params: tuple[Param, ...]
+    settings: tuple[Setting, ...]
+    runs: int
+    root_seed: int = 0
+    draw: MissionDraw = MissionDraw()
+
+    def __post_init__(self) -> None:
+        if self.runs < 1:
+            raise ConfigError(f"--runs {self.runs}: expected >= 1")
+        if self.root_seed < 0:
+            raise ConfigError(f"--seed {self.root_seed}: expected an integer >= 0")
+
+    @property
+    def param_columns(self) -> tuple[str, ...]:
+        return tuple(p.name for p in self.params)
+
+    def identity(self) -> dict[str, Any]:
+        """What fixes every row's content: a resumed sweep must match it (runs may grow)."""
+        return {
+            "city": self.base.city,
+            "root_seed": self.root_seed,
+            "draw": dataclasses.asdict(self.draw),
+            "fixed": [[k, v] for k, v in self.fixed],
+            "base_scenario": repr(self.base),
+        }
+
+    def tasks(self) -> list[SweepTask]:
+        """Every (setting, run) task, run-major so a partial sweep has every setting alike."""
+        built = {s.id: self.setting_inputs(s) for s in self.settings}
+        out = []
+        for run in range(self.runs):
+            seed = mission_seed(self.root_seed, run)
+            for s in self.settings:
+                scenario, spec = built[s.id]
+                cols = (("ablation", s.ablation), *((f"p.{n}", v) for n, v in s.values))
+                out.append(SweepTask(s.id, run, seed, scenario, spec, self.draw, cols))
+        return out
+
+    def setting_inputs(self, setting: Setting) -> tuple[Scenario, CitySpec]:
+        """The setting's scenario and city spec, validated (one-line ConfigError if bad).
+
+        Order: a controller_preset (fixed or swept) first, since it replaces the whole
+        controller table; then fixed keys, swept keys, and the ablation's keys last.
+        """
+        pairs = [*self.fixed]
+        keys = {p.name: p.key for p in self.params}
+        pairs += [(keys[n], v) for n, v in setting.values]
+        pairs += list(ABLATIONS.get(setting.ablation, ()))
+        pairs.sort(key=lambda kv: kv[0] != "controller_preset")  # stable
+        scenario = self.base
+        spec, _ = resolve_city_spec(self.base.city)
+        for key, value in pairs:
+            source = f"setting {setting.id}"
+            if key.startswith(CITY_PREFIX):
+                spec = replace_dotted(spec, key[len(CITY_PREFIX) :], value, source)
+            else:
+                scenario = override(scenario, key, value, source)
+        return scenario, spec
+
+
+RESULT_COLUMNS: tuple[str, ...] = (
+    "city",
+    "start_north_m",
+    "start_east_m",
+    "goal_north_m",
+    "goal_east_m",
+    "altitude_m",
+    "heading_deg",
+    "outcome",
+    "time_s",
+    "path_length_m",
+    "straight_line_m",
+    "min_clearance_m",
+    "goal_distance_m",
+    "waypoints_reached",
+    "max_roll_deg",
+    "min_altitude_m",
+    "collided_with",
+    "mode_time_s",  # JSON object: seconds in each logic mode
+    "wall_s",  # measured wall time of the mission (the one column that varies run to run)
+    "error",  # outcome "error": the exception, one line
+)
+ERROR = "error"
+
+
+def run_task(task: SweepTask) -> dict[str, Any]:
+    """Fly one task's mission in this process -> its row. Never raises for a failed mission:
+    any exception becomes a row with outcome "error" and the message."""
+    from sim3d.cities.generate import generate_city  # heavy: in the worker only
+    from sim3d.loop import fly
+
+    row: dict[str, Any] = {"setting": task.setting_id, "run": task.run, "seed": task.seed}
+    row.update(task.columns)
+    row.update(dict.fromkeys(RESULT_COLUMNS, ""))
+    t0 = time.perf_counter()
+    try:
+        city = generate_city(task.city_spec, task.seed)
+        row["city"] = city.name
+        altitude_m = task.scenario.mission.altitude_m
+        if altitude_m is None:
+            altitude_m = city.mission.altitude_m if city.mission is not None else 30.0
+        start, goal = draw_start_goal(city, task.seed, altitude_m, task.draw)
+        heading_deg = math.degrees(math.atan2(goal[1] - start[1], goal[0] - start[0])) % 360.0
+        mission = dataclasses.replace(
+            task.scenario.mission,
+            start_north_m=start[0],
+            start_east_m=start[1],
+            altitude_m=altitude_m,
+            heading_deg=heading_deg,
+            waypoints=(goal,),
+        )
+        scenario = dataclasses.replace(task.scenario, seed=task.seed, mission=mission)
+        row.update(
+            start_north_m=start[0],
+            start_east_m=start[1],
+            goal_north_m=goal[0],
+            goal_east_m=goal[1],
+            altitude_m=altitude_m,
+            heading_deg=heading_deg,
+        )
+        result = fly(scenario, city=city).result
+        m = result.metrics
+        row.update(
+            outcome=result.outcome.value,
+            time_s=m.time_s,
+            path_length_m=m.path_length_m,
+            straight_line_m=m.straight_line_m,
+            min_clearance_m=m.min_clearance_m,
+            goal_distance_m=m.goal_distance_m,
+            waypoints_reached=m.waypoints_reached,
+            max_roll_deg=m.max_roll_deg,
+            min_altitude_m=m.min_altitude_m,
+            collided_with=m.collided_with,
+            mode_time_s=json.dumps(m.mode_time_s, sort_keys=True),
+        )
+    except Exception as e:  # one bad mission must not end the sweep: it becomes a row
+        row.update(outcome=ERROR, error=error_text(e))
+        traceback.clear_frames(e.__traceback__)
+    row["wall_s"] = time.perf_counter() - t0
+    return row
+
+
+def draw_start_goal(
+    city, seed: int, altitude_m: float, draw: MissionDraw, max_tries: int = 200
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Run `seed`'s free start and goal (north_m, east_m) in `city`, with a free runway."""
+    from sim3d.cities.mission import plan_index, random_start_goal
+    from sim3d.errors import MissionError
+
+    rng = np.random.default_rng([seed, _START_GOAL_STREAM])
+    index = plan_index(city)
+    d = draw
+    steps = np.arange(0.0, d.runway_m + 1e-9, 2.0)
+    for _ in range(max_tries):
+        start, goal = random_start_goal(
+            city, rng, altitude_m, d.distance_m, d.min_clearance_m, d.tolerance_m
+        )
+        dn, de = goal[0] - start[0], goal[1] - start[1]
+        norm = math.hypot(dn, de)
+        if all(
+            index.clearance(
+                start[0] + s * dn / norm, start[1] + s * de / norm, altitude_m
+            ).distance_m
+            >= d.runway_clearance_m
+            for s in steps
+        ):
+            return start, goal
+    raise MissionError(
+        f"no start/goal pair in {city.name!r} with a free {d.runway_m:g} m runway after "
+        f"{max_tries} tries: lower runway_m or min_clearance_m"
+    )
+
+
+def error_text(e: BaseException) -> str:
+    """An exception as one line for the table."""
+    text = " ".join(str(e).split())
+    return f"{type(e).__name__}: {text}" if text else type(e).__name__

@@ -1,0 +1,205 @@
+"""`sim3d sweep`: many missions over unseen cities, a parameter grid and ablations.
+
+    sim3d sweep --city grid_a --runs 200 --out runs/law --ablate no_filter
+    sim3d sweep --runs 50 --out runs/alpha --param alpha_deg=20,30,40,50 --workers 2
+    sim3d sweep --runs 1000 --out runs/big --dask tcp://scheduler:8786
+
+Writes DIR/results.csv (a row per mission, as it finishes), DIR/summary.json, DIR/sweep.json
+(what a --resume must match) and DIR/success_vs_<param>.png. See docs/sweeps.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from pathlib import Path
+
+from sim3d.atomic import write_text_atomic
+from sim3d.errors import OutputError
+from sim3d.scenario import Scenario, leaf_options, load_scenario, override
+from sim3d.sweep import (
+    ABLATIONS,
+    ALIASES,
+    MissionDraw,
+    SweepPlan,
+    check_ablation,
+    make_settings,
+    parse_param,
+)
+from sim3d.tomlconfig import parse_override
+
+_KEY_PREFIX = "key:"
+EXIT_INTERRUPTED = 130
+
+
+def add_parser(subparsers) -> None:
+    p = subparsers.add_parser(
+        "sweep",
+        help="fly many missions: unseen cities x parameter grid x ablations",
+        description="Monte Carlo over seeds of a city family, with random free start/goal "
+        "pairs, across a grid of parameters and ablations; locally on a process pool or on a "
+        "Dask cluster. Rows are saved as each mission ends; --resume continues a sweep. "
+        "Exit code: 0 done, 130 interrupted, 64 and up for bad input.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument("--city", default="grid_a", help="city family: preset name or spec (.toml)")
+    p.add_argument("--runs", type=int, default=20, help="missions per setting (run indices)")
+    p.add_argument("--out", type=Path, required=True, metavar="DIR", help="output folder")
+    p.add_argument(
+        "--param",
+        action="append",
+        default=[],
+        metavar="NAME=V1,V2",
+        help="swept parameter (repeatable; settings are the product): a scenario key or "
+        f"one of {', '.join(ALIASES)}",
+    )
+    p.add_argument(
+        "--ablate",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help=f"add an ablation beside the baseline (repeatable): {', '.join(ABLATIONS)}",
+    )
+    p.add_argument("--seed", type=int, default=0, help="root seed; run i's seed derives from it")
+    p.add_argument("--workers", type=int, help="local worker processes (default: every core)")
+    p.add_argument("--dask", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://host:8786")
+    d = MissionDraw()
+    p.add_argument("--distance-m", type=float, default=d.distance_m, help="start to goal")
+    p.add_argument("--tolerance-m", type=float, default=d.tolerance_m, help="+- on distance")
+    p.add_argument(
+        "--min-clearance-m", type=float, default=d.min_clearance_m, help="of start and goal"
+    )
+    p.add_argument(
+        "--runway-m",
+        type=float,
+        default=d.runway_m,
+        help=f"free straight run ahead of the start (clearance {d.runway_clearance_m:g} m)",
+    )
+    p.add_argument("--scenario", type=Path, help="base scenario file (.toml)")
+    p.add_argument("--resume", action="store_true", help="continue the sweep in DIR")
+    p.add_argument("--force", action="store_true", help="start again over an existing DIR")
+    p.add_argument("--quiet", action="store_true", help="no progress line and no table")
+    keys = p.add_argument_group(
+        "scenario keys", "fixed for every setting, e.g. --controller.logic_policy nearest"
+    )
+    for key, _default, type_name in leaf_options():
+        if key in ("city", "seed"):
+            continue
+        keys.add_argument(
+            f"--{key}",
+            dest=_KEY_PREFIX + key,
+            metavar="V",
+            default=argparse.SUPPRESS,
+            help=type_name,
+        )
+    p.set_defaults(func=run)
+
+
+def plan_from_args(args: argparse.Namespace) -> SweepPlan:
+    """Validate everything before any mission flies (one-line errors)."""
+    base = load_scenario(args.scenario) if args.scenario else Scenario()
+    base = override(base, "city", args.city, "--city")
+    fixed = []
+    for dest, raw in vars(args).items():
+        if dest.startswith(_KEY_PREFIX):
+            key = dest[len(_KEY_PREFIX) :]
+            fixed.append((key, parse_override(f"{key}={raw}")[1]))
+    params = tuple(parse_param(text) for text in args.param)
+    ablations = tuple(check_ablation(a) for a in args.ablate)
+    draw = MissionDraw(args.distance_m, args.tolerance_m, args.min_clearance_m, args.runway_m)
+    plan = SweepPlan(
+        base, tuple(fixed), params, make_settings(params, ablations), args.runs, args.seed, draw
+    )
+    for s in plan.settings:
+        plan.setting_inputs(s)  # every setting's keys and values checked now
+    return plan
+
+
+def run(args: argparse.Namespace) -> int:
+    from sim3d.sweep_exec import open_executor, run_sweep
+
+    plan = plan_from_args(args)
+    if args.out.exists() and not args.out.is_dir():
+        raise OutputError(f"--out {args.out}: exists and is not a folder")
+    args.out.mkdir(parents=True, exist_ok=True)
+    total = len(plan.settings) * plan.runs
+    bar = _Progress() if not args.quiet and sys.stderr.isatty() else None
+    if not args.quiet:
+        where = f"Dask {args.dask}" if args.dask else f"{args.workers or 'all'} local workers"
+        print(
+            f"sweep: {len(plan.settings)} settings x {plan.runs} runs = {total} missions "
+            f"of {args.city} on {where} -> {args.out}",
+            file=sys.stderr,
+        )
+    try:
+        with open_executor(args.workers, args.dask) as executor:
+            done = run_sweep(plan, args.out, executor, args.resume, args.force, bar)
+    except KeyboardInterrupt:
+        if bar is not None:
+            bar.finish()
+        print(
+            f"sim3d: interrupted: finished missions are saved in {args.out}/results.csv; "
+            "run the same command with --resume to continue",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+    if bar is not None:
+        bar.finish()
+    summary = write_outputs(plan, args.out, done.rows, done.missions_per_minute)
+    if not args.quiet:
+        from sim3d.sweep_stats import summary_table
+
+        print(summary_table(summary))
+        print(f"results: {args.out}/results.csv   summary: {args.out}/summary.json")
+    return 0
+
+
+def write_outputs(plan: SweepPlan, out: Path, rows, missions_per_minute) -> dict:
+    """summary.json and the success_vs_*.png plots of a finished table."""
+    from sim3d.sweep_stats import plot_success_vs, summarise
+
+    summary = summarise(rows, [s.id for s in plan.settings], missions_per_minute)
+    summary["city"] = plan.base.city
+    summary["root_seed"] = plan.root_seed
+    summary["params"] = {p.name: list(p.values) for p in plan.params}
+    summary["ablations"] = sorted({s.ablation for s in plan.settings})
+    write_text_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    param_cols = [f"p.{p.name}" for p in plan.params]
+    ablations = list(dict.fromkeys(s.ablation for s in plan.settings))
+    for p in plan.params:
+        col = f"p.{p.name}"
+        others = [c for c in param_cols if c != col] + (["ablation"] if len(ablations) > 1 else [])
+        plot_success_vs(rows, col, list(p.values), others, out / f"success_vs_{p.name}.png")
+    if len(ablations) > 1:
+        plot_success_vs(rows, "ablation", ablations, param_cols, out / "success_vs_ablation.png")
+    return summary
+
+
+class _Progress:
+    """One line on stderr: missions done of total, rate, time left."""
+
+    def __init__(self, width: int = 24) -> None:
+        self.width = width
+        self._last = 0.0
+
+    def __call__(self, done: int, total: int, elapsed_s: float) -> None:
+        now = time.monotonic()
+        if now - self._last < 0.2 and done < total:
+            return
+        self._last = now
+        frac = done / total if total else 1.0
+        rate = done / elapsed_s * 60.0 if elapsed_s > 0 else 0.0
+        eta_s = (total - done) / (done / elapsed_s) if done and elapsed_s > 0 else float("nan")
+        eta = f"{int(eta_s // 60)}m{int(eta_s % 60):02d}s" if eta_s == eta_s else "?"
+        filled = int(frac * self.width)
+        sys.stderr.write(
+            f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} missions  "
+            f"{rate:.1f}/min  ETA {eta} "
+        )
+        sys.stderr.flush()
+
+    def finish(self) -> None:
+        sys.stderr.write("\r" + " " * (self.width + 50) + "\r")
+        sys.stderr.flush()
