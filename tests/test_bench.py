@@ -54,7 +54,7 @@ def test_scaling_and_sweep_rows(results, bench):
     assert size["buildings"] > 0 and size["batch_rays"] == 100
     assert size["batch_us"] > 0 and size["generate_s"] > 0 and size["load_s"] > 0
     assert [s["workers"] for s in results["sweep"]] == [1, 2]
-    assert all(s["sim_s_per_wall_s"] > 0 for s in results["sweep"])
+    assert all(s["sim_s_per_wall_s"] > 0 and s["errors"] == 0 for s in results["sweep"])
 
 
 def test_report_and_json(results, bench, tmp_path):

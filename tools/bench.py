@@ -38,10 +38,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from importlib import metadata
-from multiprocessing import get_context
 from pathlib import Path
 
 import numpy as np
@@ -63,9 +61,9 @@ from bench_cities import grid_city_spec, street_point, timed
 TARGET_RATIO = 0.5
 TARGET_RTF = 100.0
 TARGET_RECORDING_SLOWDOWN = 0.25
-# Grid sizes (blocks per side) of tools/bench_cities.py's grid_a-style city: ~100, ~1,000 and
-# ~10,000 buildings.
-CITY_BLOCKS = (4, 12, 40)
+# Grid sizes (blocks per side) of tools/bench_cities.py's grid_a-style city: 95, 1,050 and
+# 10,169 buildings.
+CITY_BLOCKS = (3, 10, 31)
 
 
 @dataclass(frozen=True)
@@ -138,42 +136,46 @@ def bench_bare_jsbsim(scenario: Scenario, city, seconds: float) -> dict[str, flo
     n = scenario.rates.fdm_steps_per_tick
     ticks = round(seconds * scenario.rates.control_hz)
     commands = [0.3 * math.sin(0.2 * math.pi * i / scenario.rates.control_hz) for i in range(ticks)]
-    t0 = time.perf_counter_ns()
+    t0, c0 = time.perf_counter_ns(), time.process_time_ns()
     for cmd in commands:
         roll_node.set_double_value(cmd)
         for _ in range(n):
             run()
     wall_s = (time.perf_counter_ns() - t0) * 1e-9
+    cpu_s = (time.process_time_ns() - c0) * 1e-9
     steps = ticks * n
     return {
         "steps_per_s": steps / wall_s,
         "us_per_step": wall_s / steps * 1e6,
         "rtf": steps * fdm.dt_s / wall_s,
+        "cpu_rtf": steps * fdm.dt_s / cpu_s,
     }
 
 
 # -- the closed loop ------------------------------------------------------------------------------
 
 
-def fly_timed(scenario: Scenario, city, recorder=None) -> tuple[float, float, object]:
-    """(wall s, simulated s, flight) of one `fly`, with the city already generated."""
-    t0 = time.perf_counter_ns()
+def fly_timed(scenario: Scenario, city, recorder=None) -> tuple[float, float, float, object]:
+    """(wall s, CPU s of every thread, simulated s, flight) of one `fly`, with the city already
+    generated (the World's load and JSBSim's model load and spin-up are included)."""
+    t0, c0 = time.perf_counter_ns(), time.process_time_ns()
     flight = fly(scenario, recorder=recorder, city=city)
     if recorder is not None:
         recorder.close()  # finishing the file is part of recording's cost
     wall_s = (time.perf_counter_ns() - t0) * 1e-9
-    return wall_s, flight.result.metrics.time_s, flight
+    cpu_s = (time.process_time_ns() - c0) * 1e-9
+    return wall_s, cpu_s, flight.result.metrics.time_s, flight
 
 
-def fly_recorded(scenario: Scenario, city, folder: Path, i: int) -> tuple[float, float, int]:
-    """`fly_timed` with a RerunRecorder writing an .rrd; also returns the file's size in bytes."""
+def fly_recorded(scenario: Scenario, city, folder: Path, i: int) -> tuple[float, float, float, int]:
+    """`fly_timed` with a RerunRecorder writing an .rrd; the file's size in bytes last."""
     from sim3d.rerun_recorder import RerunRecorder
 
     path = folder / f"bench_{i}.rrd"
-    wall_s, sim_s, _ = fly_timed(scenario, city, RerunRecorder(path=path))
+    wall_s, cpu_s, sim_s, _ = fly_timed(scenario, city, RerunRecorder(path=path))
     size = path.stat().st_size
     path.unlink()
-    return wall_s, sim_s, size
+    return wall_s, cpu_s, sim_s, size
 
 
 # -- per-stage instrumentation --------------------------------------------------------------------
@@ -279,7 +281,7 @@ def profile_stages(scenario: Scenario, city) -> dict[str, float]:
     """Milliseconds per simulated second of each stage over one mission, setup excluded."""
     clock = StageClock()
     with instrumented(clock):
-        wall_s, sim_s, flight = fly_timed(scenario, city)
+        wall_s, _, sim_s, flight = fly_timed(scenario, city)
     per_call_ns = _wrapper_cost_ns()
     total_ns = wall_s * 1e9 - clock.ns.get("setup", 0)
     stages = {k: v for k, v in clock.ns.items() if k != "setup"}
@@ -345,31 +347,37 @@ def bench_city_size(blocks: int, settings: Settings) -> dict[str, float]:
 # -- sweep ----------------------------------------------------------------------------------------
 
 
-def _sweep_mission(seed: int, time_limit_s: float | None) -> float:
-    """One sweep job (in a worker process): build the seed's city, fly it; simulated seconds."""
-    scenario = Scenario(seed=seed, mission=MissionConfig(time_limit_s=time_limit_s))
-    return fly(scenario).result.metrics.time_s
+def _sweep_plan(runs: int, time_limit_s: float | None):
+    from sim3d.sweep import SweepPlan, make_settings
 
-
-def _warm(_: int) -> int:
-    return os.getpid()
+    base = Scenario(mission=MissionConfig(time_limit_s=time_limit_s))
+    return SweepPlan(base=base, fixed=(), params=(), settings=make_settings((), ()), runs=runs)
 
 
 def bench_sweep(workers: int, settings: Settings) -> dict[str, float]:
-    """Missions (grid_a, seeds 1..N, city built in the worker) per wall second on `workers`
-    processes; the pool is started and its imports are done before the clock starts."""
-    seeds = list(range(1, settings.sweep_missions * workers + 1))
-    with ProcessPoolExecutor(workers, mp_context=get_context("spawn")) as pool:
-        list(pool.map(_warm, range(workers)))
+    """`sim3d sweep`'s own machinery (grid_a, baseline setting, drawn missions, each worker
+    building its city) on `workers` processes: missions per minute and simulated seconds per
+    wall second. A first small sweep starts the pool and its imports before the clock."""
+    from sim3d.sweep_exec import open_executor, run_sweep
+
+    with open_executor(workers) as pool, tempfile.TemporaryDirectory() as folder:
+        warm, out = Path(folder) / "warm", Path(folder) / "out"
+        warm.mkdir()
+        out.mkdir()
+        run_sweep(_sweep_plan(workers, 0.5), warm, pool)
+        plan = _sweep_plan(settings.sweep_missions * workers, settings.sweep_time_limit_s)
         t0 = time.perf_counter_ns()
-        sim = list(pool.map(_sweep_mission, seeds, [settings.sweep_time_limit_s] * len(seeds)))
+        done = run_sweep(plan, out, pool)
         wall_s = (time.perf_counter_ns() - t0) * 1e-9
+    sim_s = sum(float(row["time_s"] or 0.0) for row in done.rows)
+    errors = sum(row["outcome"] == "error" for row in done.rows)
     return {
         "workers": workers,
-        "missions": len(seeds),
+        "missions": done.new_rows,
+        "errors": errors,
         "wall_s": wall_s,
-        "missions_per_min": len(seeds) / wall_s * 60.0,
-        "sim_s_per_wall_s": sum(sim) / wall_s,
+        "missions_per_min": done.new_rows / wall_s * 60.0,
+        "sim_s_per_wall_s": sim_s / wall_s,
     }
 
 
@@ -389,37 +397,51 @@ def run(settings: Settings, progress=print) -> dict[str, object]:
     scenario = Scenario(mission=MissionConfig(time_limit_s=settings.time_limit_s))
     city = build_city(scenario)
     fly_timed(scenario, city)  # warm-up: imports, caches
-
-    progress("bare JSBSim ...")
-    bare = [
-        bench_bare_jsbsim(scenario, city, settings.bare_seconds) for _ in range(settings.repeats)
-    ]
-    progress("closed loop, headless ...")
-    loop = [fly_timed(scenario, city)[:2] for _ in range(settings.repeats)]
-    progress("closed loop, recording to a file ...")
+    # Repeats interleave the three measurements, so a change in the machine's load (it may be
+    # shared) hits all three alike; the slowdown pairs each recorded run with its headless one.
+    bare, loop, recorded = [], [], []
     with tempfile.TemporaryDirectory() as folder:
         fly_recorded(scenario, city, Path(folder), -1)  # warm-up: rerun's first recording
-        recorded = [fly_recorded(scenario, city, Path(folder), i) for i in range(settings.repeats)]
+        for i in range(settings.repeats):
+            progress(f"repeat {i + 1} of {settings.repeats}: bare JSBSim, headless, recorded ...")
+            bare.append(bench_bare_jsbsim(scenario, city, settings.bare_seconds))
+            loop.append(fly_timed(scenario, city)[:3])
+            recorded.append(fly_recorded(scenario, city, Path(folder), i))
     progress("stages ...")
     stages = [profile_stages(scenario, city) for _ in range(settings.repeats)]
 
     bare_rtf = _median([b["rtf"] for b in bare])
-    loop_rtf = [sim / wall for wall, sim in loop]
-    rec_rtf = [sim / wall for wall, sim, _ in recorded]
+    bare_cpu_rtf = _median([b["cpu_rtf"] for b in bare])
+    loop_rtf = [sim / wall for wall, _, sim in loop]
+    loop_cpu_rtf = [sim / cpu for _, cpu, sim in loop]
+    rec_rtf = [sim / wall for wall, _, sim, _ in recorded]
+    rec_cpu_rtf = [sim / cpu for _, cpu, sim, _ in recorded]
     results.update(
         {
             "bare_jsbsim_rtf": bare_rtf,
             "bare_jsbsim_steps_per_s": _median([b["steps_per_s"] for b in bare]),
             "bare_jsbsim_us_per_step": _median([b["us_per_step"] for b in bare]),
             "fdm_hz": scenario.rates.fdm_hz,
-            "mission_sim_s": loop[0][1],
-            "closed_loop_wall_s": _median([wall for wall, _ in loop]),
+            "mission_sim_s": loop[0][2],
+            "closed_loop_wall_s": _median([wall for wall, _, _ in loop]),
             "closed_loop_rtf": _median(loop_rtf),
             "closed_to_bare_ratio": _median(loop_rtf) / bare_rtf,
             "recorded_rtf": _median(rec_rtf),
-            # Each repeat pairs with the headless median; > 0 means slower.
-            "recording_slowdown": _median(loop_rtf) / _median(rec_rtf) - 1.0,
-            "recording_bytes": _median([size for _, _, size in recorded]),
+            # > 0 means slower: the median of each repeat's recorded / headless wall time - 1.
+            "recording_slowdown": _median(
+                [r[0] / h[0] - 1.0 for r, h in zip(recorded, loop, strict=True)]
+            ),
+            "recording_bytes": _median([r[3] for r in recorded]),
+            # The same on CPU time (all threads): steadier than wall time on a shared machine.
+            "cpu": {
+                "bare_jsbsim_rtf": bare_cpu_rtf,
+                "closed_loop_rtf": _median(loop_cpu_rtf),
+                "closed_to_bare_ratio": _median(loop_cpu_rtf) / bare_cpu_rtf,
+                "recorded_rtf": _median(rec_cpu_rtf),
+                "recording_slowdown": _median(
+                    [r[1] / h[1] - 1.0 for r, h in zip(recorded, loop, strict=True)]
+                ),
+            },
             "stages_ms_per_sim_s": {k: _median([s[k] for s in stages]) for k in stages[0]},
             "repeats": {
                 "bare_jsbsim_rtf": [b["rtf"] for b in bare],
@@ -440,6 +462,14 @@ def _verdict(ok: bool) -> str:
     return "meets target" if ok else "MISSES target"
 
 
+def _rtf_row(label: str, r: dict, key: str) -> str:
+    wall, cpu = r[key], r["cpu"][key]
+    return (
+        f"{label:40} {wall:7.1f} {wall / r['bare_jsbsim_rtf']:6.3f}"
+        f" {cpu:8.1f} {cpu / r['cpu']['bare_jsbsim_rtf']:6.3f}"
+    )
+
+
 def report(r: dict) -> str:
     """The table for people."""
     m = r["machine"]
@@ -450,19 +480,17 @@ def report(r: dict) -> str:
         f"medians of {r['settings']['repeats']} repeats; mission {r['mission_sim_s']:.1f} "
         "simulated s (grid_a, default rates)",
         "",
-        f"{'':44} {'RTF':>8} {'ratio':>7}",
-        f"{'bare JSBSim (' + format(r['fdm_hz'], 'g') + ' Hz)':44} {r['bare_jsbsim_rtf']:8.0f}"
-        f" {1.0:7.2f}   ({r['bare_jsbsim_us_per_step']:.2f} us per step)",
-        f"{'closed loop, headless':44} {r['closed_loop_rtf']:8.1f} "
-        f"{r['closed_to_bare_ratio']:7.3f}   "
-        f"ratio {_verdict(r['closed_to_bare_ratio'] >= TARGET_RATIO)} {TARGET_RATIO}; "
-        f"RTF {_verdict(r['closed_loop_rtf'] >= TARGET_RTF)} {TARGET_RTF:g}",
-        f"{'closed loop, Rerun recording to a file':44} {r['recorded_rtf']:8.1f} "
-        f"{r['recorded_rtf'] / r['bare_jsbsim_rtf']:7.3f}   "
-        f"{100 * r['recording_slowdown']:+.0f}% "
+        f"{'':40} {'RTF':>7} {'ratio':>6} {'CPU RTF':>8} {'ratio':>6}",
+        _rtf_row(f"bare JSBSim ({r['fdm_hz']:g} Hz)", r, "bare_jsbsim_rtf")
+        + f"   {r['bare_jsbsim_us_per_step']:.2f} us per step",
+        _rtf_row("closed loop, headless", r, "closed_loop_rtf")
+        + f"   ratio {_verdict(r['closed_to_bare_ratio'] >= TARGET_RATIO)} {TARGET_RATIO};"
+        f" RTF {_verdict(r['closed_loop_rtf'] >= TARGET_RTF)} {TARGET_RTF:g}",
+        _rtf_row("closed loop, Rerun recording to a file", r, "recorded_rtf")
+        + f"   {100 * r['recording_slowdown']:+.0f}% wall, "
+        f"{100 * r['cpu']['recording_slowdown']:+.0f}% CPU "
         f"({_verdict(r['recording_slowdown'] <= TARGET_RECORDING_SLOWDOWN)} "
-        f"+{100 * TARGET_RECORDING_SLOWDOWN:.0f}%), "
-        f"{r['recording_bytes'] / 1e6:.1f} MB",
+        f"+{100 * TARGET_RECORDING_SLOWDOWN:.0f}%), {r['recording_bytes'] / 1e6:.1f} MB",
         "",
         f"{'stage (one instrumented mission)':52} {'ms/sim s':>9} {'us/tick':>8} {'share':>6}",
     ]
@@ -487,7 +515,7 @@ def report(r: dict) -> str:
         )
     lines += [
         "",
-        "sweep: grid_a missions of seeds 1..N, each worker building its city",
+        "sweep (sim3d.sweep_exec.run_sweep, grid_a, baseline, drawn 600 m missions)",
         f"{'workers':>7} {'missions':>8} {'missions/min':>12} {'sim s/wall s':>12}",
     ]
     for s in r["sweep"]:
