@@ -97,17 +97,26 @@ def run_sweep(
     done_keys = {(r["setting"], r["run"]) for r in kept}
     tasks = [t for t in plan.tasks() if (t.setting_id, t.run) not in done_keys]
     t0 = time.monotonic()
-    futures = {}
+    futures: dict = {}
+    written: set = set()
+
+    def write(fut) -> None:
+        table.append(_row_of(fut, futures[fut]))
+        written.add(fut)
+
     try:
         futures = {executor.submit(run_task, t): t for t in tasks}
         for n, fut in enumerate(as_completed(futures), 1):
-            row = _row_of(fut, futures[fut])
-            table.append(row)
+            write(fut)
             if progress is not None:
                 progress(n, len(tasks), time.monotonic() - t0)
     except KeyboardInterrupt:
-        for fut in futures:
-            fut.cancel()
+        # Cancel what has not started; the missions in flight finish anyway (a pool cannot
+        # stop them), so keep their rows too. A second Ctrl-C stops waiting for them.
+        in_flight = [f for f in futures if not f.cancel() and f not in written]
+        with contextlib.suppress(KeyboardInterrupt):
+            for fut in as_completed(in_flight):
+                write(fut)
         raise
     finally:
         table.close()

@@ -1,0 +1,259 @@
+"""Sweeps: the plan (params, ablations, seeds), the executor path (1 vs 2 workers, Dask), the
+results file (incremental, resume, torn lines, interrupt), errors as rows, and the CLI."""
+
+from __future__ import annotations
+
+import json
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+from sim3d.cli import main
+from sim3d.errors import ConfigError, OutputError, UnknownNameError
+from sim3d.scenario import Scenario
+from sim3d.sweep import (
+    MissionDraw,
+    SweepPlan,
+    check_ablation,
+    make_settings,
+    mission_seed,
+    parse_param,
+    run_task,
+)
+from sim3d.sweep_exec import open_executor, run_sweep
+from sim3d.sweep_table import ResultsTable, read_results
+
+# Short missions: 150 m apart, 30 s at most (about 0.3 s of wall time each).
+DRAW = MissionDraw(distance_m=150.0, tolerance_m=20.0, min_clearance_m=15.0, runway_m=40.0)
+FIXED = (("mission.time_limit_s", 30.0),)
+CLI_SHORT = ["--distance-m", "150", "--tolerance-m", "20", "--runway-m", "40"]
+CLI_SHORT += ["--mission.time_limit_s", "30", "--quiet"]
+
+
+def small_plan(runs: int = 3, params=("alpha_deg=25,40",), ablations=(), draw=DRAW) -> SweepPlan:
+    ps = tuple(parse_param(p) for p in params)
+    return SweepPlan(Scenario(), FIXED, ps, make_settings(ps, ablations), runs, 7, draw)
+
+
+def read_back(tmp_path, rows):
+    """Rows flown in this process, as they read back from a results file."""
+    table = ResultsTable(tmp_path / "local.csv", tuple(rows[0]))
+    table.prepare(resume=False, force=True)
+    for r in rows:
+        table.append(r)
+    table.close()
+    return read_results(table.path)
+
+
+def comparable(rows):
+    """The table without its one measured column, in (setting, run) order."""
+    rows = sorted(rows, key=lambda r: (r["setting"], r["run"]))
+    return [{k: v for k, v in r.items() if k != "wall_s"} for r in rows]
+
+
+# --- the plan ----------------------------------------------------------------------------
+
+
+def test_param_aliases_keys_and_values():
+    p = parse_param("alpha_deg=20,30.5,40")
+    assert (p.key, p.values) == ("sensor.alpha_deg", (20, 30.5, 40))
+    assert parse_param("street_m=30,50").key == "city.grid.street_m"
+    assert parse_param("controller.logic_policy=sum,nearest").values == ("sum", "nearest")
+    assert parse_param("controller_preset=paper").values == ("paper",)
+
+
+@pytest.mark.parametrize(
+    ("text", "error", "words"),
+    [
+        ("alpha_deg", ConfigError, "expected NAME=V1,V2"),
+        ("alpha_deg=", ConfigError, "expected NAME=V1,V2"),
+        ("alpha_deg=20,,30", ConfigError, "empty value"),
+        ("alpha_deg=20,20", ConfigError, "repeated"),
+        ("wingspan=1,2", UnknownNameError, "--param wingspan: unknown parameter"),
+        ("sensor.nope=1", UnknownNameError, "sensor.nope"),
+        ("city.grid.nope=1", UnknownNameError, "city.grid.nope"),
+        ("seed=1,2", ConfigError, "--seed"),
+    ],
+)
+def test_param_errors_are_one_line(text, error, words):
+    with pytest.raises(error) as e:
+        parse_param(text)
+    assert words in str(e.value) and "\n" not in str(e.value)
+
+
+def test_ablation_names():
+    assert check_ablation("no_filter") == "no_filter"
+    with pytest.raises(UnknownNameError, match="expected one of no_transform"):
+        check_ablation("no_wings")
+
+
+def test_settings_are_the_product_with_baseline_and_ablations():
+    ps = (parse_param("alpha_deg=20,40"), parse_param("d_safe_m=30,50,70"))
+    settings = make_settings(ps, ("no_filter", "kinematic", "no_filter"))
+    assert len(settings) == 2 * 3 * 3
+    ids = [s.id for s in settings]
+    assert len(set(ids)) == len(ids)
+    assert ids[:3] == [
+        "alpha_deg=20;d_safe_m=30",
+        "alpha_deg=20;d_safe_m=30;ablate=no_filter",
+        "alpha_deg=20;d_safe_m=30;ablate=kinematic",
+    ]
+    assert [s.id for s in make_settings((), ())] == ["baseline"]
+
+
+def test_setting_inputs_apply_keys_ablation_and_city_spec():
+    ps = (parse_param("street_m=30"), parse_param("controller_preset=paper"))
+    plan = SweepPlan(
+        Scenario(),
+        (("controller.logic_policy", "nearest"),),  # fixed: must survive the swept preset
+        ps,
+        make_settings(ps, ("no_transform",)),
+        1,
+    )
+    scenario, spec = plan.setting_inputs(plan.settings[1])
+    assert spec.grid.street_m == 30.0
+    assert scenario.controller_preset == "paper"
+    assert scenario.controller.logic_policy == "nearest"
+    assert scenario.controller.transform_enabled is False
+    assert plan.setting_inputs(plan.settings[0])[0].controller.transform_enabled is True
+
+
+def test_bad_value_is_refused_before_any_mission(capsys, tmp_path):
+    code = main(["sweep", "--runs", "1", "--out", str(tmp_path), "--param", "alpha_deg=20,-5"])
+    err = capsys.readouterr().err.strip()
+    assert code == ConfigError.exit_code
+    assert err.startswith("sim3d: error: setting alpha_deg=-5: sensor.alpha_deg")
+    assert "\n" not in err
+    assert not (tmp_path / "results.csv").exists()
+
+
+def test_mission_seed_is_spawned_and_stable():
+    spawned = np.random.SeedSequence(7).spawn(5)[3].generate_state(1, np.uint32)[0]
+    assert mission_seed(7, 3) == int(spawned)
+    assert len({mission_seed(7, i) for i in range(100)}) == 100
+    assert mission_seed(7, 3) != mission_seed(8, 3)
+
+
+# --- one task ----------------------------------------------------------------------------
+
+
+def test_run_is_paired_across_settings():
+    tasks = small_plan(runs=1, ablations=("no_filter",)).tasks()
+    rows = [run_task(t) for t in tasks[:2]]
+    keys = ("seed", "start_north_m", "start_east_m", "goal_north_m", "goal_east_m")
+    assert [rows[0][k] for k in keys] == [rows[1][k] for k in keys]
+    r = rows[0]
+    assert r["outcome"] in {"reached", "collision", "ground", "timeout", "diverged"}
+    dist = np.hypot(r["goal_north_m"] - r["start_north_m"], r["goal_east_m"] - r["start_east_m"])
+    assert 130.0 <= dist <= 170.0
+    bearing = np.degrees(
+        np.arctan2(r["goal_east_m"] - r["start_east_m"], r["goal_north_m"] - r["start_north_m"])
+    )
+    assert r["heading_deg"] == pytest.approx(bearing % 360.0)
+    assert r["time_s"] <= 30.0 + 1e-6 and set(json.loads(r["mode_time_s"])) >= {"autopilot"}
+
+
+def test_a_failing_mission_is_an_error_row():
+    far = MissionDraw(distance_m=5000.0, tolerance_m=0.0, min_clearance_m=15.0, runway_m=0.0)
+    row = run_task(small_plan(runs=1, draw=far).tasks()[0])
+    assert row["outcome"] == "error"
+    assert row["error"].startswith("MissionError: no free start/goal pair 5000 m apart")
+
+
+# --- the executor path -------------------------------------------------------------------
+
+
+def test_same_table_with_one_or_two_workers(tmp_path):
+    plan = small_plan(runs=2)
+    tables = []
+    for workers in (1, 2):
+        out = tmp_path / f"w{workers}"
+        out.mkdir()
+        with open_executor(workers) as ex:
+            done = run_sweep(plan, out, ex)
+        assert done.new_rows == 4
+        tables.append(comparable(done.rows))
+    assert tables[0] == tables[1]
+    assert [(r["setting"], r["run"]) for r in tables[0]] == [
+        (s, i) for s in ("alpha_deg=25", "alpha_deg=40") for i in range(2)
+    ]
+
+
+def test_resume_after_interrupt_and_torn_line(tmp_path):
+    plan = small_plan(runs=4)
+    calls = []
+
+    def stop_after_one(done, total, elapsed_s):
+        calls.append(done)
+        raise KeyboardInterrupt
+
+    with ProcessPoolExecutor(1) as ex, pytest.raises(KeyboardInterrupt):
+        run_sweep(plan, tmp_path, ex, progress=stop_after_one)
+    path = tmp_path / "results.csv"
+    first = read_results(path)
+    # The first row, plus the missions already in flight (kept); the rest were cancelled.
+    assert calls == [1] and 1 <= len(first) < 8
+    with path.open("a") as f:  # a mission killed mid-write
+        f.write("alpha_deg=40,1,123,baseline,40,grid_a,1.0,2.")
+
+    with pytest.raises(OutputError, match="--resume"):
+        run_sweep(plan, tmp_path, ex)
+
+    bigger = small_plan(runs=5)  # a resumed sweep may add runs
+    with open_executor(1) as ex:
+        done = run_sweep(bigger, tmp_path, ex, resume=True)
+    assert done.new_rows == 10 - len(first)
+    assert len(done.rows) == 10 == len(read_results(path))
+    assert len({(r["setting"], r["run"]) for r in done.rows}) == 10
+    assert comparable(first)[0] in comparable(done.rows)
+
+    other = SweepPlan(Scenario(), FIXED, bigger.params, bigger.settings, 5, root_seed=8, draw=DRAW)
+    with pytest.raises(ConfigError, match="root_seed differs"):
+        run_sweep(other, tmp_path, ex, resume=True)
+
+
+def test_dask_local_cluster_gives_the_local_rows(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    plan = small_plan(runs=2, params=("alpha_deg=40",))
+    expected = comparable(read_back(tmp_path, [run_task(t) for t in plan.tasks()]))
+    remote = tmp_path / "dask"
+    with distributed.LocalCluster(
+        n_workers=1,
+        threads_per_worker=1,
+        processes=False,  # the worker is a thread of this process; tcp so the CLI connects
+        protocol="tcp://",
+        host="127.0.0.1",
+        scheduler_port=0,
+        dashboard_address=None,
+    ) as cluster:
+        argv = ["sweep", "--runs", "2", "--seed", "7", "--param", "alpha_deg=40", *CLI_SHORT]
+        code = main([*argv, "--out", str(remote), "--dask", cluster.scheduler_address])
+    assert code == 0
+    assert comparable(read_results(remote / "results.csv")) == expected
+
+
+# --- the command -------------------------------------------------------------------------
+
+
+def test_cli_writes_summary_and_plots(tmp_path, capsys):
+    argv = ["sweep", "--runs", "2", "--workers", "1", "--out", str(tmp_path), *CLI_SHORT]
+    argv += ["--param", "alpha_deg=25,40", "--ablate", "no_filter"]
+    assert main(argv) == 0
+    s = json.loads((tmp_path / "summary.json").read_text())
+    assert s["runs"] == 8 and 0.0 <= s["success_rate"] <= 1.0
+    assert s["successes"] == sum(v for k, v in s["outcomes"].items() if k == "reached")
+    assert set(s["settings"]) == {
+        "alpha_deg=25",
+        "alpha_deg=25;ablate=no_filter",
+        "alpha_deg=40",
+        "alpha_deg=40;ablate=no_filter",
+    }
+    one = s["settings"]["alpha_deg=25"]
+    assert one["runs"] == 2 and one["success_ci95"][0] <= one["success_rate"] <= 1.0
+    assert s["missions_per_minute"] > 0
+    for name in ("success_vs_alpha_deg.png", "success_vs_ablation.png"):
+        assert (tmp_path / name).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert main(argv) == OutputError.exit_code  # exists: needs --resume or --force
+    assert "pass --resume" in capsys.readouterr().err
+    assert main([*argv, "--resume"]) == 0  # nothing left to fly: summary again

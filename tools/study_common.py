@@ -1,0 +1,38 @@
+"""Shared by the tools/study_*.py scripts: run one resumable sweep, copy its plots to the docs.
+
+Each study is a plain `sim3d sweep` command (so a user can rerun it by hand); the script only
+fixes the options, resumes what an earlier run left, and copies DIR/success_vs_*.png to
+docs/figures/sweep_<study>_<param>.png. The numbers go into docs/sweeps.md by hand from the
+printed table and DIR/summary.json (each with its N).
+"""
+
+from __future__ import annotations
+
+import argparse
+import shutil
+from pathlib import Path
+
+from sim3d.cli import main as sim3d_main
+
+ROOT = Path(__file__).resolve().parents[1]
+FIGURES = ROOT / "docs" / "figures"
+
+
+def study_main(name: str, sweep_args: list[str], default_runs: int, doc: str) -> int:
+    """Parse --out/--runs/--workers, run `sim3d sweep` with --resume, copy the plots."""
+    p = argparse.ArgumentParser(description=doc)
+    p.add_argument("--out", type=Path, default=Path("sweeps") / name, help="sweep folder")
+    p.add_argument("--runs", type=int, default=default_runs, help="unseen cities per setting")
+    p.add_argument("--workers", type=int, default=2)
+    p.add_argument("--no-figures", action="store_true", help="do not copy plots into docs/")
+    args = p.parse_args()
+    argv = ["sweep", *sweep_args, "--runs", str(args.runs), "--workers", str(args.workers)]
+    argv += ["--out", str(args.out), "--resume"]
+    print("sim3d " + " ".join(argv), flush=True)
+    code = sim3d_main(argv)
+    if code == 0 and not args.no_figures:
+        for png in sorted(args.out.glob("success_vs_*.png")):
+            target = FIGURES / f"sweep_{name}_{png.stem.removeprefix('success_vs_')}.png"
+            shutil.copyfile(png, target)
+            print(f"figure: {target.relative_to(ROOT)}")
+    return code
