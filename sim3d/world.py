@@ -22,6 +22,7 @@ from __future__ import annotations
 import contextlib
 from collections.abc import Mapping
 from dataclasses import dataclass
+from operator import itemgetter
 from types import TracebackType
 
 import numpy as np
@@ -55,6 +56,8 @@ _PROBE_RADIUS_M = 0.01
 # Clearance search radii, tried in turn: small queries touch few triangles, and most points
 # the MAV visits are either near something or far from everything.
 _CLEARANCE_STEPS_M = (4.0, 16.0, 64.0)
+# Fields of one rayTestBatch result: (body id, link, hit fraction, position, normal).
+_BODY_OF, _FRACTION_OF = itemgetter(0), itemgetter(2)
 
 
 @dataclass(frozen=True)
@@ -158,11 +161,12 @@ class World:
             )
         if not max_range_m > 0.0:
             raise ValueError(f"max_range_m = {max_range_m}: expected > 0")
-        norms = np.linalg.norm(directions, axis=1)
-        if np.any(np.abs(norms - 1.0) > 1e-6):
+        # |d|^2 within 1 +- 2e-6 is |d| within 1 +- 1e-6 (einsum: no (N, 3) temporaries).
+        if np.any(np.abs(np.einsum("ij,ij->i", directions, directions) - 1.0) > 2e-6):
             raise ValueError("directions_ned: expected unit vectors")
         from_enu = ned_to_enu(origins)
-        to_enu = from_enu + ned_to_enu(directions) * max_range_m
+        # The frame change only swaps and negates, so converting the far end is exact.
+        to_enu = ned_to_enu(origins + directions * max_range_m)
         body, fraction = self._ray_batch(from_enu, to_enu)
         hit = body >= 0
         distance = np.where(hit, fraction * max_range_m, np.nan)
@@ -184,16 +188,18 @@ class World:
         fraction = np.empty(n, dtype=float)
         for start in range(0, n, MAX_RAYS_PER_BATCH):
             stop = min(start + MAX_RAYS_PER_BATCH, n)
+            # pybullet reads (M, 3) float arrays as they are: no tolist() round trip.
             results = pybullet.rayTestBatch(
-                from_enu[start:stop].tolist(),
-                to_enu[start:stop].tolist(),
+                from_enu[start:stop],
+                to_enu[start:stop],
                 # Bullet's threads pay off only for large batches (measured: 200 rays 200 -> 140
                 # us on 2 cores; 20 rays no gain).
                 numThreads=0 if stop - start > _THREADED_BATCH_MIN else 1,
                 physicsClientId=self._client,
             )
-            body[start:stop] = [r[0] for r in results]
-            fraction[start:stop] = [r[2] for r in results]
+            m = stop - start
+            body[start:stop] = np.fromiter(map(_BODY_OF, results), np.int64, m)
+            fraction[start:stop] = np.fromiter(map(_FRACTION_OF, results), float, m)
         return body, fraction
 
     # -- containment --------------------------------------------------------------------------
