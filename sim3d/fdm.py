@@ -24,6 +24,11 @@ DEFAULT_AIRCRAFT = "twinstar"
 DEFAULT_DT_S = 1.0 / 120.0
 _SPIN_UP_S = 4.0  # motor spin-up before a flight starts (not part of the mission's time)
 
+_STATE_PROPS = (
+    jp.LAT, jp.LON, jp.ALT, jp.SIM_TIME, jp.V_N, jp.V_E, jp.V_D, jp.PHI, jp.THETA, jp.PSI,
+    jp.P, jp.Q, jp.R, jp.VT, jp.AGL, jp.ALPHA, jp.BETA,
+)  # fmt: skip
+
 # WGS84 ellipsoid, for the local tangent plane about the reference point.
 _WGS84_A_M = 6378137.0
 _WGS84_E2 = 6.69437999014e-3
@@ -122,6 +127,9 @@ class JSBSimFDM:
             )
         self._fdm.set_dt(dt_s)
         self.props = jp.BoundProperties(self._fdm, aircraft)
+        # Bound getters of the state's properties, in `state`'s order: the loop reads the
+        # state after every step, and this skips a dict lookup per property.
+        self._state_readers = tuple(self.props.node(p).get_double_value for p in _STATE_PROPS)
         self._m_per_rad = self.reference.metres_per_rad()
         self._lat0 = math.radians(self.reference.lat_deg)
         self._lon0 = math.radians(self.reference.lon_deg)
@@ -204,24 +212,27 @@ class JSBSimFDM:
 
     def state(self) -> AircraftState:
         """The current state, in SI units and local NED."""
-        g = self.props.get
-        north, east = (
-            (g(jp.LAT) - self._lat0) * self._m_per_rad[0],
-            (g(jp.LON) - self._lon0) * self._m_per_rad[1],
-        )
-        altitude = g(jp.ALT)
+        lat, lon, alt, t, v_n, v_e, v_d, phi, theta, psi, p, q, r, vt, agl, alpha, beta = [
+            read() for read in self._state_readers
+        ]
         return AircraftState(
-            time_s=g(jp.SIM_TIME) - self._time_origin_s,
-            pos_ned_m=np.array([north, east, -altitude]),
-            vel_ned_mps=np.array([g(jp.V_N), g(jp.V_E), g(jp.V_D)]) * jp.FT_TO_M,
-            roll_rad=g(jp.PHI),
-            pitch_rad=g(jp.THETA),
-            yaw_rad=g(jp.PSI),
-            rates_body_radps=np.array([g(jp.P), g(jp.Q), g(jp.R)]),
-            airspeed_mps=g(jp.VT) * jp.FT_TO_M,
-            height_agl_m=g(jp.AGL) * jp.FT_TO_M,
-            alpha_rad=g(jp.ALPHA),
-            beta_rad=g(jp.BETA),
+            time_s=t - self._time_origin_s,
+            pos_ned_m=np.array(
+                [
+                    (lat - self._lat0) * self._m_per_rad[0],
+                    (lon - self._lon0) * self._m_per_rad[1],
+                    -alt,
+                ]
+            ),
+            vel_ned_mps=np.array([v_n * jp.FT_TO_M, v_e * jp.FT_TO_M, v_d * jp.FT_TO_M]),
+            roll_rad=phi,
+            pitch_rad=theta,
+            yaw_rad=psi,
+            rates_body_radps=np.array([p, q, r]),
+            airspeed_mps=vt * jp.FT_TO_M,
+            height_agl_m=agl * jp.FT_TO_M,
+            alpha_rad=alpha,
+            beta_rad=beta,
         )
 
     def controls(self) -> dict[str, float]:
