@@ -201,6 +201,9 @@ class MissionSpec:
     waypoints: tuple[tuple[float, float], ...]  # [north_m, east_m] each
     acceptance_radius_m: float = 20.0
     airspeed_mps: float = 10.0
+    # The controller preset this mission was designed for (None: the simulator's default);
+    # a scenario that names its own preset wins.
+    controller_preset: str | None = None
 
     def __post_init__(self) -> None:
         _positive("altitude_m", self.altitude_m)

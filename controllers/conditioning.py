@@ -95,6 +95,7 @@ class BeamConditioner:
         transform_enabled: bool = True,
         attitude_rate_term: bool = True,
         rate_deadband_mps: float = 0.0,
+        rate_horizon_m: float = INF,
     ) -> None:
         if side not in (LEFT, RIGHT):
             raise ValueError(f"side = {side!r}: expected LEFT (-1) or RIGHT (+1)")
@@ -106,6 +107,7 @@ class BeamConditioner:
         self.transform_enabled = transform_enabled
         self.attitude_rate_term = attitude_rate_term
         self.rate_deadband_mps = rate_deadband_mps
+        self.rate_horizon_m = rate_horizon_m
         self._x_b, self._y_b = body_hit_point(1.0, alpha_rad, side)
         self.reset()
 
@@ -140,5 +142,7 @@ class BeamConditioner:
         if self.attitude_rate_term and scale_prev is not None and dt_s > 0.0:
             rate += range_m * (scale - scale_prev) / dt_s
         e, rate_kept = saturate(d_ned, rate, self.d_safe_m, self.rate_deadband_mps)
+        if d_ned >= self.rate_horizon_m:  # variant: a far obstacle's closing rate is ignored
+            rate_kept = 0.0
         u_in = pid_input(e, rate_kept, self.rate_weight_s)
         return x_h, y_h, z_h, d_ned, False, d_ned, rate, e, u_in

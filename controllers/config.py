@@ -12,12 +12,12 @@ noise, so those are the project's choices, each justified at its field.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Literal
 
 FilterKind = Literal["kalman", "lowpass"]
 KalmanImplementation = Literal["closed_form", "filterpy"]
-LogicPolicy = Literal["sum", "nearest"]
+LogicPolicy = Literal["sum", "nearest", "commit"]
 
 
 class UnknownPresetError(ValueError):
@@ -140,8 +140,31 @@ class GuidanceConfig:
     attitude_rate_term: bool = True  # rate of D_ned includes the change of the beam's tilt
     ground_margin_m: float = 2.0  # a hit deeper than height_agl - margin is the ground
     logic_policy: LogicPolicy = "sum"  # provisional until measured by sweep (NOTES.md)
+    # --- Variants beyond the paper (docs/variants.md); the defaults are the paper's law. ---
+    # Keep the rate of approach only for obstacles nearer than this (m); inf = at any range,
+    # as NOTES.md reads eq. 5. A wall far ahead then no longer wakes both PIDs at once.
+    rate_horizon_m: float = math.inf
+    # "commit": once both sides act on a closing obstacle, turn one way (away from the nearer
+    # side) and keep that way until both PIDs are idle; commit_tie_m: |D_L - D_R| below this is
+    # a tie, broken toward the autopilot's wish.
+    commit_tie_m: float = 2.0
+    # After an avoidance ends, fly wings level this long before the autopilot may turn back
+    # toward the waypoint (s); and limit how fast the autopilot's roll may change (rad/s).
+    return_delay_s: float = 0.0
+    autopilot_roll_rate_radps: float = math.inf
+    # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
+    # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
+    d_safe_turn_radii: float = 0.0
     acceptance_radius_m: float = 20.0  # a waypoint this near (horizontally) is reached
     airspeed_cmd_mps: float = 10.0  # for the autopilot's airspeed hold; paper V = 10 m/s
+
+    @property
+    def effective_d_safe_m(self) -> float:
+        """D_safe in use: the configured one, or k turn radii at the bank limit if larger."""
+        if self.d_safe_turn_radii <= 0.0:
+            return self.d_safe_m
+        radius_m = self.airspeed_cmd_mps**2 / (9.80665 * math.tan(self.bank_limit_rad))
+        return max(self.d_safe_m, self.d_safe_turn_radii * radius_m)
 
     def __post_init__(self) -> None:
         _check(
@@ -153,7 +176,14 @@ class GuidanceConfig:
         for name in ("d_safe_m", "acceptance_radius_m", "airspeed_cmd_mps"):
             v = getattr(self, name)
             _check(_finite(v) and v > 0.0, name, v, "a finite number > 0")
-        for name in ("rate_weight_s", "rate_deadband_mps", "ground_margin_m"):
+        for name in (
+            "rate_weight_s",
+            "rate_deadband_mps",
+            "ground_margin_m",
+            "commit_tie_m",
+            "return_delay_s",
+            "d_safe_turn_radii",
+        ):
             v = getattr(self, name)
             _check(_finite(v) and v >= 0.0, name, v, "a finite number >= 0")
         _check(
@@ -163,11 +193,14 @@ class GuidanceConfig:
             "a number in (0, pi/2) radians",
         )
         _check(
-            self.logic_policy in ("sum", "nearest"),
+            self.logic_policy in ("sum", "nearest", "commit"),
             "logic_policy",
             self.logic_policy,
-            "'sum' or 'nearest'",
+            "'sum', 'nearest' or 'commit'",
         )
+        for name in ("rate_horizon_m", "autopilot_roll_rate_radps"):
+            v = getattr(self, name)
+            _check(isinstance(v, int | float) and v > 0.0, name, v, "a number > 0 (inf = off)")
         for name in ("filtering_enabled", "transform_enabled", "attitude_rate_term"):
             v = getattr(self, name)
             _check(isinstance(v, bool), name, v, "true or false")
@@ -184,12 +217,33 @@ PAPER = GuidanceConfig()
 """The paper's values (alpha 40 deg, D_safe 50 m, V 10 m/s) and the project's documented
 choices where the paper gives none (gains, bank limit, filter noise): see docs/controllers.md."""
 
-JSBSIM_TUNED = GuidanceConfig()
-"""Gains for the JSBSim airframe. TODO(lead engineer): placeholder, equal to PAPER for now;
-to be tuned against the JSBSim airframe, and the tuning method written down in
-docs/controllers.md when it is done."""
+JSBSIM_TUNED = replace(
+    PAPER,
+    # The paper's law with its parameters (D_safe 50 m, alpha 40 deg), gains tuned for the JSBSim
+    # Twin Star by grid search on grid_a training cities (seeds 1-6; docs/controllers.md):
+    # the avoidance PIDs' own limit is lifted so that under "sum" two saturated outputs no
+    # longer cancel (the logic's bank limit still bounds the command).
+    avoidance_pid=PIDConfig(kp=0.04, output_limit=1.5),
+    heading_pid=PIDConfig(kp=0.5, output_limit=math.radians(30.0)),
+    logic_policy="nearest",
+)
+"""The paper's law (no variant switched on), with gains tuned for the JSBSim airframe."""
 
-PRESETS: dict[str, GuidanceConfig] = {"paper": PAPER, "jsbsim_tuned": JSBSIM_TUNED}
+ROBUST = replace(
+    JSBSIM_TUNED,
+    logic_policy="commit",
+    rate_horizon_m=30.0,
+    return_delay_s=2.0,
+)
+"""The paper's law and parameters plus three variants (docs/variants.md): the commitment
+logic, a 30 m horizon on the rate of approach, and a 2 s wings-level hold before turning back
+to the waypoint. The default of `sim3d fly`."""
+
+PRESETS: dict[str, GuidanceConfig] = {
+    "paper": PAPER,
+    "jsbsim_tuned": JSBSIM_TUNED,
+    "robust": ROBUST,
+}
 
 
 def preset(name: str) -> GuidanceConfig:

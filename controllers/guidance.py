@@ -19,7 +19,7 @@ import numpy as np
 from .conditioning import LEFT, RIGHT, BeamConditioner
 from .config import GuidanceConfig
 from .filters import RangeFilter, RawRange
-from .logic import LogicMode, logic_command
+from .logic import LogicController, LogicMode
 from .pid import PID
 from .waypoint import HeadingAutopilot, WaypointList
 
@@ -79,12 +79,13 @@ class GuidanceLaw:
             BeamConditioner(
                 side,
                 alpha,
-                cfg.d_safe_m,
+                cfg.effective_d_safe_m,
                 cfg.rate_weight_s,
                 cfg.ground_margin_m,
                 cfg.transform_enabled,
                 cfg.attitude_rate_term,
                 cfg.rate_deadband_mps,
+                cfg.rate_horizon_m,
             )
             for side in (LEFT, RIGHT)
         )
@@ -94,15 +95,36 @@ class GuidanceLaw:
             PID(cfg.avoidance_pid, sign=-1.0, reset_on_zero=True),
             PID(cfg.avoidance_pid, sign=1.0, reset_on_zero=True),
         )
+        self.logic = LogicController(cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m)
         self.reset()
 
     def reset(self) -> None:
         """Back to the state after construction (first waypoint, no tracks, PIDs at rest)."""
         self.waypoints.reset()
         self.autopilot.reset()
-        for part in (*self._filters, *self._conditioners, *self._pids):
+        for part in (*self._filters, *self._conditioners, *self._pids, self.logic):
             part.reset()
         self._clock_s: float | None = None
+        self._since_avoidance_s = math.inf  # time since an avoidance PID last acted
+        self._phi_ap_prev = 0.0
+
+    def _govern_return(
+        self, phi_ap_rad: float, left: BeamSignals, right: BeamSignals, dt_s: float
+    ) -> float:
+        """The return-to-waypoint variant: after an avoidance, wings level for
+        `return_delay_s`, and the autopilot's roll rate-limited (both off in the paper)."""
+        cfg = self.config
+        if left.pid_output_rad != 0.0 or right.pid_output_rad != 0.0:
+            self._since_avoidance_s = 0.0
+        else:
+            self._since_avoidance_s += dt_s
+        if self._since_avoidance_s < cfg.return_delay_s:
+            phi_ap_rad = 0.0
+        max_step = cfg.autopilot_roll_rate_radps * dt_s
+        prev = self._phi_ap_prev
+        phi_ap_rad = min(max(phi_ap_rad, prev - max_step), prev + max_step)
+        self._phi_ap_prev = phi_ap_rad
+        return phi_ap_rad
 
     def step(
         self,
@@ -122,7 +144,6 @@ class GuidanceLaw:
         rad (NED Euler angles); position_ned_m (3,); height_agl_m (NaN if unknown: no ground
         rejection); dt_s the time since the last tick (PIDs, rate of the beams' tilt).
         """
-        cfg = self.config
         roll_rad, pitch_rad, heading_rad = float(roll_rad), float(pitch_rad), float(heading_rad)
         height_agl_m, dt_s = float(height_agl_m), float(dt_s)
         times = np.asarray(pulse_times_s, dtype=float).reshape(-1)
@@ -160,14 +181,15 @@ class GuidanceLaw:
                 )
             )
         left, right = beams
-        cmd, mode = logic_command(
+        phi_ap = self._govern_return(phi_ap, left, right, dt_s)
+        cmd, mode = self.logic.command(
             left.pid_output_rad,
             right.pid_output_rad,
             left.obstacle_m,
             right.obstacle_m,
+            left.approach_rate_mps,
+            right.approach_rate_mps,
             phi_ap,
-            cfg.logic_policy,
-            cfg.bank_limit_rad,
         )
         return GuidanceOutput(
             cmd, mode, phi_ap, self.waypoints.index, self.waypoints.done, left, right

@@ -14,6 +14,13 @@ yes         yes         ``sum``             u_L + u_R, BOTH_SUM (canyon centring
 yes         yes         ``nearest``         D_L < D_R: u_L, NEAREST_LEFT;
                                             D_L > D_R: u_R, NEAREST_RIGHT;
                                             D_L == D_R: u_L + u_R, BOTH_SUM (no nearer)
+yes         yes         ``commit``          a variant (docs/variants.md): while both
+                                            obstacles close, turn away from the nearer
+                                            (a tie: toward the autopilot's wish) with the
+                                            larger output, and keep that way until an
+                                            output on the other side alone, or none, acts;
+                                            COMMIT_LEFT / COMMIT_RIGHT. Both active but
+                                            not both closing (a canyon): u_L + u_R.
 ==========  ==========  ==================  ==========================================
 
 The result is limited to the bank limit. The default policy (`sum`) is provisional until the
@@ -34,6 +41,8 @@ class LogicMode(enum.IntEnum):
     BOTH_SUM = 3  # both active, command = u_L + u_R
     NEAREST_LEFT = 4  # both active, policy "nearest", left obstacle nearer
     NEAREST_RIGHT = 5  # both active, policy "nearest", right obstacle nearer
+    COMMIT_LEFT = 6  # policy "commit": committed to a left turn (negative roll)
+    COMMIT_RIGHT = 7  # policy "commit": committed to a right turn
 
 
 def logic_command(
@@ -66,3 +75,65 @@ def logic_command(
     else:
         raise ValueError(f"logic_policy = {policy!r}: expected 'sum' or 'nearest'")
     return min(max(cmd, -bank_limit_rad), bank_limit_rad), mode
+
+
+class LogicController:
+    """The logic controller with its one piece of memory: the "commit" policy's turn direction.
+
+    For "sum" and "nearest" it is `logic_command` (no memory).
+    """
+
+    def __init__(self, policy: str, bank_limit_rad: float, commit_tie_m: float = 2.0) -> None:
+        if policy not in ("sum", "nearest", "commit"):
+            raise ValueError(f"logic_policy = {policy!r}: expected 'sum', 'nearest' or 'commit'")
+        self.policy, self.bank_limit_rad, self.commit_tie_m = policy, bank_limit_rad, commit_tie_m
+        self.reset()
+
+    def reset(self) -> None:
+        self._turn_sign = 0.0  # +1 committed right, -1 committed left, 0 none
+
+    def command(
+        self,
+        u_left_rad: float,
+        u_right_rad: float,
+        d_left_m: float,
+        d_right_m: float,
+        rate_left_mps: float,
+        rate_right_mps: float,
+        phi_ap_rad: float,
+    ) -> tuple[float, LogicMode]:
+        if self.policy != "commit":
+            return logic_command(
+                u_left_rad, u_right_rad, d_left_m, d_right_m, phi_ap_rad, self.policy,
+                self.bank_limit_rad,
+            )  # fmt: skip
+        left, right = u_left_rad != 0.0, u_right_rad != 0.0
+        if left and right:
+            if self._turn_sign == 0.0 and rate_left_mps < 0.0 and rate_right_mps < 0.0:
+                self._turn_sign = self._choose(d_left_m, d_right_m, phi_ap_rad)
+            if self._turn_sign != 0.0:
+                magnitude = max(abs(u_left_rad), abs(u_right_rad))
+                cmd = self._turn_sign * magnitude
+                mode = LogicMode.COMMIT_RIGHT if self._turn_sign > 0 else LogicMode.COMMIT_LEFT
+                return self._limit(cmd), mode
+            return self._limit(u_left_rad + u_right_rad), LogicMode.BOTH_SUM
+        if not left and not right:
+            self._turn_sign = 0.0
+            return self._limit(phi_ap_rad), LogicMode.AUTOPILOT
+        u = u_left_rad if left else u_right_rad
+        if self._turn_sign != 0.0 and u * self._turn_sign < 0.0:
+            self._turn_sign = 0.0  # the one obstacle left now asks for the other way
+        if self._turn_sign != 0.0:
+            mode = LogicMode.COMMIT_RIGHT if self._turn_sign > 0 else LogicMode.COMMIT_LEFT
+            return self._limit(u), mode
+        return self._limit(u), (LogicMode.LEFT if left else LogicMode.RIGHT)
+
+    def _choose(self, d_left_m: float, d_right_m: float, phi_ap_rad: float) -> float:
+        if d_left_m < d_right_m - self.commit_tie_m:
+            return 1.0  # the left obstacle is nearer: turn right
+        if d_right_m < d_left_m - self.commit_tie_m:
+            return -1.0
+        return -1.0 if phi_ap_rad < 0.0 else 1.0
+
+    def _limit(self, cmd: float) -> float:
+        return min(max(cmd, -self.bank_limit_rad), self.bank_limit_rad)

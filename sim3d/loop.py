@@ -103,7 +103,7 @@ def fly(
     streams = seed_streams(city.seed)
     fdm = fdm or make_fdm(scenario)
     sensor = Rangefinders(scenario.sensor, streams["sensor"])
-    law = GuidanceLaw(guidance_config_for(scenario, mission), mission.waypoints_ne_m)
+    law = GuidanceLaw(guidance_config_for(scenario, mission, city), mission.waypoints_ne_m)
     with World.from_city(city) as world:
         return _ClosedLoop(scenario, city, mission, fdm, sensor, law, world, recorder).run(progress)
 

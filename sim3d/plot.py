@@ -36,6 +36,8 @@ MODE_STYLE: dict[LogicMode, tuple[str, str]] = {
     LogicMode.BOTH_SUM: ("both PIDs (sum)", "#9467bd"),
     LogicMode.NEAREST_LEFT: ("both, left nearer", "#ff7f0e"),
     LogicMode.NEAREST_RIGHT: ("both, right nearer", "#17becf"),
+    LogicMode.COMMIT_LEFT: ("committed left turn", "#e377c2"),
+    LogicMode.COMMIT_RIGHT: ("committed right turn", "#8c564b"),
 }
 # How the end point is marked, by outcome value: marker, colour.
 _END_STYLE = {

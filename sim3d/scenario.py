@@ -30,7 +30,7 @@ from sim3d.errors import ConfigError, MissionError, UnknownNameError
 from sim3d.rangefinder import RangefinderConfig
 from sim3d.tomlconfig import from_mapping, load_toml, replace_dotted
 
-DEFAULT_CONTROLLER_PRESET = "jsbsim_tuned"
+DEFAULT_CONTROLLER_PRESET = "robust"
 # Controller keys that are set from elsewhere in the scenario (see the module docstring).
 _CONTROLLER_KEYS_FROM_ELSEWHERE = {
     "alpha_deg": "sensor.alpha_deg",
@@ -100,7 +100,9 @@ class RatesConfig:
 class Scenario:
     city: str = "grid_a"  # a preset name or a path to a city spec (.toml)
     seed: int | None = None  # root seed: the city's (and every random stream's); None = city's
-    controller_preset: str = DEFAULT_CONTROLLER_PRESET  # base of [controller]: paper, jsbsim_tuned
+    # The base of [controller]: "paper", "jsbsim_tuned" or "robust" (docs/controllers.md);
+    # None: the preset the city's default mission names, else "robust".
+    controller_preset: str | None = None
     mission: MissionConfig = field(default_factory=MissionConfig)
     aircraft: AircraftConfig = field(default_factory=AircraftConfig)
     sensor: RangefinderConfig = field(default_factory=RangefinderConfig)
@@ -108,6 +110,8 @@ class Scenario:
         default_factory=lambda: controller_preset(DEFAULT_CONTROLLER_PRESET)
     )
     rates: RatesConfig = field(default_factory=RatesConfig)
+    # The [controller] keys set on top of the preset, in order: re-applied if the preset changes.
+    controller_overrides: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         if self.seed is not None and self.seed < 0:
@@ -122,38 +126,72 @@ def load_scenario(path: Path) -> Scenario:
 
 def scenario_from_mapping(data: dict[str, Any], source: str) -> Scenario:
     data = dict(data)
-    preset_name = data.pop("controller_preset", DEFAULT_CONTROLLER_PRESET)
+    preset_name = data.pop("controller_preset", None)
     controller_table = data.pop("controller", {})
     if not isinstance(controller_table, dict):
         raise ConfigError(f"{source}: controller = {controller_table!r}: expected a table")
+    for hidden in ("controller_overrides",):
+        if hidden in data:
+            raise ConfigError(f"{source}: {hidden}: unknown key; use a [controller] table")
     scenario = from_mapping(Scenario, data, source)
-    scenario = with_controller_preset(scenario, preset_name, source)
+    if preset_name is not None:
+        scenario = with_controller_preset(scenario, preset_name, source)
     for key, value in _flatten(controller_table):
         scenario = override(scenario, f"controller.{key}", value, source)
     return scenario
 
 
 def with_controller_preset(scenario: Scenario, name: Any, source: str) -> Scenario:
+    """`scenario` flown with controller preset `name`, its [controller] keys re-applied."""
     if not isinstance(name, str):
         raise ConfigError(f"{source}: controller_preset = {name!r}: expected a preset name")
+    controller = _controller_from(name, scenario.controller_overrides, source)
+    return dataclasses.replace(scenario, controller_preset=name, controller=controller)
+
+
+def _controller_from(name: str, overrides, source: str) -> GuidanceConfig:
     try:
-        base = controller_preset(name)
+        config = controller_preset(name)
     except UnknownPresetError as e:
         raise UnknownNameError(f"{source}: controller_preset: {e}") from None
-    return dataclasses.replace(scenario, controller_preset=name, controller=base)
+    holder = _ControllerHolder(config)
+    for key, value in overrides:
+        holder = replace_dotted(holder, f"controller.{key}", value, source)
+    return holder.controller
+
+
+@dataclass(frozen=True)
+class _ControllerHolder:
+    controller: GuidanceConfig
 
 
 def override(scenario: Scenario, dotted_key: str, value: Any, source: str) -> Scenario:
     """`scenario` with one key replaced, validated as if read from a file."""
     if dotted_key == "controller_preset":
         return with_controller_preset(scenario, value, source)
+    if dotted_key == "controller_overrides":
+        raise ConfigError(f"{source}: controller_overrides: unknown key; set controller.KEY")
     head, _, rest = dotted_key.partition(".")
     if head == "controller" and rest in _CONTROLLER_KEYS_FROM_ELSEWHERE:
         raise ConfigError(
             f"{source}: {dotted_key}: set {_CONTROLLER_KEYS_FROM_ELSEWHERE[rest]} instead "
             "(one value for the whole scenario)"
         )
-    return replace_dotted(scenario, dotted_key, value, source)
+    new = replace_dotted(scenario, dotted_key, value, source)
+    if head == "controller" and rest:
+        new = dataclasses.replace(
+            new, controller_overrides=(*scenario.controller_overrides, (rest, value))
+        )
+    return new
+
+
+def controller_for(scenario: Scenario, city: City) -> GuidanceConfig:
+    """The controller a flight uses: the scenario's preset, or else the one the city's
+    default mission names (the paper's cities name "paper"), with the [controller] keys."""
+    suggested = getattr(city.mission, "controller_preset", None) if city.mission else None
+    if scenario.controller_preset is None and suggested is not None:
+        return _controller_from(suggested, scenario.controller_overrides, f"city {city.name}")
+    return scenario.controller
 
 
 def _flatten(table: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
@@ -174,6 +212,8 @@ def leaf_options(obj: Any = None, prefix: str = "") -> list[tuple[str, Any, str]
         value = getattr(obj, f.name)
         if dataclasses.is_dataclass(value):
             rows.extend(leaf_options(value, f"{prefix}{f.name}."))
+        elif f.name == "controller_overrides":
+            continue
         elif not (prefix == "controller." and f.name in _CONTROLLER_KEYS_FROM_ELSEWHERE):
             rows.append((f"{prefix}{f.name}", value, str(f.type)))
     return rows
@@ -236,10 +276,10 @@ def resolve_mission(config: MissionConfig, city: City) -> Mission:
     return mission
 
 
-def guidance_config_for(scenario: Scenario, mission: Mission) -> GuidanceConfig:
+def guidance_config_for(scenario: Scenario, mission: Mission, city: City) -> GuidanceConfig:
     """The controller's config with the values owned by the sensor and the mission."""
     return dataclasses.replace(
-        scenario.controller,
+        controller_for(scenario, city),
         alpha_deg=scenario.sensor.alpha_deg,
         airspeed_cmd_mps=mission.airspeed_mps,
         acceptance_radius_m=mission.acceptance_radius_m,

@@ -111,11 +111,11 @@ def test_pulses_see_interpolated_poses():
 
 
 def test_avoids_a_slab_the_left_beam_sees():
-    """Flying north 25 m east of a slab's east end, the left beam sees it: the law turns away
-    (an avoidance mode is active) and flies past it to the waypoint."""
+    """Flying north 12 m east of a slab's east end, the left beam sees it within D_safe: the
+    law turns away (an avoidance mode is active) and flies past it to the waypoint."""
     flight = fly(
-        _scenario(),
-        city=_city(start_east_m=275.0, waypoints=[[450.0, 275.0]]),
+        _scenario(controller_preset="paper"),
+        city=_city(start_east_m=262.0, waypoints=[[450.0, 262.0]]),
     )
     assert flight.result.outcome is Outcome.REACHED, flight.result.metrics
     modes = {MODES[i] for i in flight.mode}

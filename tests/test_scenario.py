@@ -30,7 +30,8 @@ def _write(tmp_path, text: str):
 def test_defaults_are_the_readme_flight():
     s = Scenario()
     assert s.city == "grid_a"
-    assert s.controller == preset("jsbsim_tuned")
+    assert s.controller == preset("robust")
+    assert s.controller_preset is None  # the city's suggestion, else robust
     assert s.rates.fdm_steps_per_tick == 4
     assert s.sensor.alpha_deg == 40.0
 
@@ -112,7 +113,7 @@ def test_every_leaf_has_a_cli_option_with_its_default():
     assert "controller.alpha_deg" not in keys
     assert "controller.airspeed_cmd_mps" not in keys
     defaults = dict((k, v) for k, v, _ in leaf_options())
-    assert defaults["controller.avoidance_pid.kp"] == preset("jsbsim_tuned").avoidance_pid.kp
+    assert defaults["controller.avoidance_pid.kp"] == preset("robust").avoidance_pid.kp
 
 
 def test_mission_resolves_from_the_city_default():
@@ -143,5 +144,20 @@ def test_controller_takes_alpha_from_the_sensor_and_speed_from_the_mission():
     s = override(Scenario(), "sensor.alpha_deg", 53.0, "t")
     s = override(s, "mission.airspeed_mps", 13.0, "t")
     m = resolve_mission(s.mission, city)
-    g = guidance_config_for(s, m)
+    g = guidance_config_for(s, m, city)
     assert (g.alpha_deg, g.airspeed_cmd_mps) == (53.0, 13.0)
+
+
+def test_a_city_can_name_the_preset_its_mission_was_designed_for():
+    city = generate_city(load_preset("paper_fig7"))
+    s = override(Scenario(city="paper_fig7"), "controller.d_safe_m", 45.0, "t")
+    m = resolve_mission(s.mission, city)
+    g = guidance_config_for(s, m, city)
+    # The city asks for the paper's law; the scenario's own key still applies on top.
+    assert g.logic_policy == preset("paper").logic_policy
+    assert g.avoidance_pid == preset("paper").avoidance_pid
+    assert g.d_safe_m == 45.0
+    # A preset the scenario names explicitly wins over the city's.
+    s2 = override(s, "controller_preset", "robust", "t")
+    g2 = guidance_config_for(s2, m, city)
+    assert g2.logic_policy == "commit" and g2.d_safe_m == 45.0
