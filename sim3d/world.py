@@ -20,6 +20,7 @@ below z = 0 are inside the ground.
 from __future__ import annotations
 
 import contextlib
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from operator import itemgetter
@@ -115,6 +116,9 @@ class World:
         self._solid_bodies = [(b, k) for b, k in self._bodies if k != ObstacleKind.GROUND]
         self._solid_kinds = sorted({k for _, k in self._solid_bodies})
         self._solid_boxes = [(b, k, *self._aabb(b)) for b, k in self._solid_bodies]
+        self._solid_box_floats = [
+            (b, k, tuple(lo.tolist()), tuple(hi.tolist())) for b, k, lo, hi in self._solid_boxes
+        ]
         self._top_m = top_m + 1.0
 
     @classmethod
@@ -276,17 +280,24 @@ class World:
         """Smallest signed surface distance to the sphere and its kind, among solid bodies."""
         best, best_kind = np.inf, ObstacleKind.NONE
         shape = self._sphere(radius_m)
-        for body, kind, lo, hi in self._solid_boxes:
-            # Skip bodies whose bounding box is farther than the search radius.
-            gap = np.maximum(np.maximum(lo - point_enu, point_enu - hi), 0.0)
-            if float(np.sqrt(gap @ gap)) - radius_m > search_m:
+        position = point_enu.tolist()
+        px, py, pz = position
+        # Skip bodies whose bounding box is farther than the search radius (scalar Python:
+        # for a few boxes this costs less than numpy's per-call overhead).
+        for body, kind, (lx, ly, lz), (hx, hy, hz) in self._solid_box_floats:
+            gx, gy, gz = (
+                max(lx - px, px - hx, 0.0),
+                max(ly - py, py - hy, 0.0),
+                max(lz - pz, pz - hz, 0.0),
+            )
+            if math.sqrt(gx * gx + gy * gy + gz * gz) - radius_m > search_m:
                 continue
             points = pybullet.getClosestPoints(
                 bodyA=-1,
                 bodyB=body,
                 distance=search_m,
                 collisionShapeA=shape,
-                collisionShapePositionA=point_enu.tolist(),
+                collisionShapePositionA=position,
                 physicsClientId=self._client,
             )
             for p in points:
