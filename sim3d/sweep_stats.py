@@ -119,9 +119,11 @@ def plot_success_vs(
     other_columns: list[str],
     path: Path,
     label: str | None = None,
+    mark: tuple[float, str] | None = None,
 ) -> None:
     """Success rate (Wilson 95% bars) against one column of the table (a swept parameter
-    ``p.NAME``, or ``ablation``); one line per combination of the `other_columns`."""
+    ``p.NAME``, or ``ablation``); one line per combination of the `other_columns`.
+    `mark` (x, label) draws a vertical reference line, e.g. a predicted optimum."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -150,13 +152,15 @@ def plot_success_vs(
         ax.errorbar(px, py, yerr=[lo, hi], marker="o", capsize=4, label=group)
     if not numeric:
         ax.set_xticks(xs, [str(v) for v in values])
+    if mark is not None:
+        ax.axvline(mark[0], color="0.4", linestyle="--", linewidth=1.0, label=mark[1])
     n_max = max((len(rs) for g in groups.values() for rs in g.values()), default=0)
     ax.set_xlabel(label)
     ax.set_ylabel("success rate (reached goal)")
     ax.set_ylim(-0.02, 1.02)
     ax.grid(alpha=0.3)
     ax.set_title(f"success vs {label} (N = {n_max} per point, Wilson 95% CI)", fontsize=9)
-    if len(groups) > 1:
+    if len(groups) > 1 or mark is not None:
         ax.legend(fontsize=7)
     fig.tight_layout()
     with atomic_path(path) as tmp:

@@ -16,6 +16,12 @@ from sim3d.cli import main as sim3d_main
 
 ROOT = Path(__file__).resolve().parents[1]
 FIGURES = ROOT / "docs" / "figures"
+_LAST_OUT: list[Path] = []
+
+
+def last_out() -> Path:
+    """The sweep folder of the last `study_main` call (for a study's extra figures)."""
+    return _LAST_OUT[-1]
 
 
 def study_main(name: str, sweep_args: list[str], default_runs: int, doc: str) -> int:
@@ -26,6 +32,7 @@ def study_main(name: str, sweep_args: list[str], default_runs: int, doc: str) ->
     p.add_argument("--workers", type=int, default=2)
     p.add_argument("--no-figures", action="store_true", help="do not copy plots into docs/")
     args = p.parse_args()
+    _LAST_OUT.append(args.out)
     argv = ["sweep", *sweep_args, "--runs", str(args.runs), "--workers", str(args.workers)]
     argv += ["--out", str(args.out), "--resume"]
     print("sim3d " + " ".join(argv), flush=True)

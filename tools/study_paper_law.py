@@ -1,9 +1,10 @@
 """Study: success of the paper's law over unseen cities of the grid_a family.
 
-The controller presets "paper" (Kownacki's parameters) and "jsbsim_tuned" (the default), over
-the same --runs unseen grid_a cities (random free start/goal 600 +- 50 m apart, initial
-heading toward the goal). When the two presets are equal (as they are until the controller is
-tuned for JSBSim) only "paper" is flown and the script says so: the rows would be identical.
+The controller presets "paper" (Kownacki's parameters), "jsbsim_tuned" (the paper's law with
+gains tuned for JSBSim) and "robust" (the default, with the guidance variants of
+docs/controllers.md), over the same --runs unseen grid_a cities (random free start/goal
+600 +- 50 m apart, initial heading toward the goal). Presets that are equal are flown once
+(the rows would be identical), and the script says so.
 
     python tools/study_paper_law.py --runs 200 --out sweeps/paper_law
 """
@@ -15,10 +16,15 @@ from study_common import study_main
 
 from sim3d.controllers.config import preset
 
+PRESETS = ("paper", "jsbsim_tuned", "robust")
+
 if __name__ == "__main__":
-    same = dataclasses.asdict(preset("paper")) == dataclasses.asdict(preset("jsbsim_tuned"))
-    if same:
-        print("presets paper and jsbsim_tuned are equal: flying paper only")
-    presets = "paper" if same else "paper,jsbsim_tuned"
-    args = ["--city", "grid_a", "--param", f"controller_preset={presets}"]
+    distinct: dict[str, str] = {}
+    for name in PRESETS:
+        key = repr(dataclasses.asdict(preset(name)))
+        if key in distinct:
+            print(f"preset {name} equals {distinct[key]}: flying {distinct[key]} only")
+        else:
+            distinct[key] = name
+    args = ["--city", "grid_a", "--param", "controller_preset=" + ",".join(distinct.values())]
     sys.exit(study_main("paper_law", args, 200, __doc__))

@@ -1,0 +1,63 @@
+"""Print the studies' numbers as markdown tables for docs/sweeps.md, from their summary.json.
+
+    python tools/study_report.py sweeps/paper_law sweeps/ablations sweeps/alpha sweeps/d_safe
+
+One table per sweep folder: setting, N, success rate with its Wilson 95% interval, outcome
+counts, clearance percentiles (5/50/95, m) and median path over straight line (missions that
+arrived). Also, for paired settings, how many runs flip outcome against the first setting.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+from sim3d.sweep_table import read_results
+
+
+def table(folder: Path) -> str:
+    s = json.loads((folder / "summary.json").read_text())
+    lines = [
+        f"**{folder.name}** ({s['city']}, root seed {s['root_seed']}; {s['runs']} missions)",
+        "",
+        "| setting | N | success | 95% CI | outcomes | clearance p5/p50/p95 m | path/line |",
+        "| --- | ---: | ---: | --- | --- | --- | ---: |",
+    ]
+    for name, g in s["settings"].items():
+        lo, hi = g["success_ci95"]
+        clear = g["min_clearance_m_p5_p50_p95"]
+        clear_text = "/".join(f"{v:.1f}" for v in clear) if clear else "-"
+        ratio = g["path_over_straight_median"]
+        outcomes = ", ".join(f"{k} {v}" for k, v in g["outcomes"].items())
+        lines.append(
+            f"| {name} | {g['runs']} | {g['success_rate']:.1%} | {lo:.1%} - {hi:.1%} | "
+            f"{outcomes} | {clear_text} | {f'{ratio:.2f}' if ratio else '-'} |"
+        )
+    lines += ["", *flips(folder)]
+    return "\n".join(lines)
+
+
+def flips(folder: Path) -> list[str]:
+    """Paired comparison against the first setting: runs reached here but not there, and back."""
+    rows = read_results(folder / "results.csv")
+    by = {}
+    for r in rows:
+        by.setdefault(r["setting"], {})[r["run"]] = r["outcome"] == "reached"
+    names = list(json.loads((folder / "summary.json").read_text())["settings"])
+    if len(names) < 2:
+        return []
+    ref = by[names[0]]
+    out = [f"Paired against `{names[0]}` (runs flown in both): gained / lost successes"]
+    for name in names[1:]:
+        common = [i for i in by[name] if i in ref]
+        gained = sum(by[name][i] and not ref[i] for i in common)
+        lost = sum(ref[i] and not by[name][i] for i in common)
+        out.append(f"- `{name}`: +{gained} / -{lost} of {len(common)}")
+    return [*out, ""]
+
+
+if __name__ == "__main__":
+    for arg in sys.argv[1:]:
+        print(table(Path(arg)))
+        print()
