@@ -14,16 +14,26 @@ from sim3d import __version__
 from sim3d.errors import Sim3dError
 
 EXIT_INTERRUPTED = 130
+EXIT_USAGE = 64  # a bad command line (BSD sysexits' EX_USAGE)
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line naming the bad argument, and exit code 64."""
+
+    def error(self, message: str):
+        self.exit(EXIT_USAGE, f"sim3d: error: {message} (see: {self.prog} --help)\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _OneLineParser(
         prog="sim3d",
         description="Fly a fixed-wing MAV through procedurally generated cities with two laser "
         "rangefinders and Kownacki's reactive guidance law (JSBSim + PyBullet + Rerun).",
     )
     parser.add_argument("--version", action="version", version=f"sim3d {__version__}")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    sub = parser.add_subparsers(
+        dest="command", metavar="COMMAND", required=True, parser_class=_OneLineParser
+    )
     for register in _subcommands():
         register(sub)
     return parser

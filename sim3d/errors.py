@@ -9,7 +9,8 @@ from __future__ import annotations
 
 
 class Sim3dError(Exception):
-    """Base of every error a user can cause. `exit_code` is what the CLI returns."""
+    """Base of every error a user can cause. `exit_code` is what the CLI returns
+    (64 itself is a bad command line: an unknown option or a missing argument)."""
 
     exit_code = 64
 

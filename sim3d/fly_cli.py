@@ -14,6 +14,7 @@ from datetime import datetime
 from pathlib import Path
 
 from sim3d.atomic import check_writable, write_text_atomic
+from sim3d.errors import OutputError
 from sim3d.scenario import Scenario, leaf_options, load_scenario, override
 from sim3d.tomlconfig import parse_override
 
@@ -113,14 +114,16 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sim3d.loop import build_city, fly  # heavy imports only once the arguments are good
+    # heavy imports only once the arguments are good
+    from sim3d.loop import build_city, check_flyable, fly
 
     scenario = scenario_from_args(args)
     city = build_city(scenario)
-    record_path = _record_path(args, city)
+    check_flyable(scenario, city)  # every input error before any output is created
     for path, what in ((args.plot, "plot"), (args.summary, "summary")):
         if path is not None:
             check_writable(path, args.force, what)
+    record_path = _record_path(args, city)
 
     recorder = None
     if record_path is not None or args.spawn or args.serve:
@@ -130,23 +133,44 @@ def run(args: argparse.Namespace) -> int:
     show_progress = not args.quiet and sys.stderr.isatty()
     bar = _ProgressBar() if show_progress else None
     try:
+        if recorder is not None and recorder.web_url and not args.quiet:
+            print(f"serving the Rerun web viewer: {recorder.web_url}", file=sys.stderr)
         flight = fly(scenario, recorder=recorder, progress=bar, city=city)
+        if bar is not None:
+            bar.finish()
+            bar = None
+        if recorder is not None and recorder.live_error and not args.quiet:
+            print(f"sim3d: live viewer unavailable ({recorder.live_error})", file=sys.stderr)
+        _write_outputs(flight, args, record_path)
+        if args.serve and recorder is not None and recorder.web_url:
+            _serve_until_interrupted(recorder.web_url)
     finally:
         if bar is not None:
             bar.finish()
         if recorder is not None:
             recorder.close()
+    return flight.result.outcome.exit_code
 
-    result = flight.result
+
+def _write_outputs(flight, args: argparse.Namespace, record_path: Path | None) -> None:
     if args.summary is not None:
-        write_text_atomic(args.summary, result.to_json())
+        write_text_atomic(args.summary, flight.result.to_json())
     if args.plot is not None:
         from sim3d.plot import plot_flight
 
         plot_flight(flight, args.plot)
     if not args.quiet:
         print(_summary_text(flight, record_path, args))
-    return result.outcome.exit_code
+
+
+def _serve_until_interrupted(web_url: str) -> None:
+    """Keep the web viewer up after the flight, until the user presses Ctrl-C."""
+    print(f"flight done; the web viewer stays up at {web_url}  (Ctrl-C to stop)", file=sys.stderr)
+    try:
+        while True:
+            time.sleep(0.5)
+    except KeyboardInterrupt:
+        pass
 
 
 def _record_path(args: argparse.Namespace, city) -> Path | None:
@@ -155,7 +179,11 @@ def _record_path(args: argparse.Namespace, city) -> Path | None:
     if args.record is not None:
         return check_writable(args.record, args.force, "recording")
     # The default: a new file each run, so a newcomer never meets "already exists".
-    DEFAULT_RUNS_DIR.mkdir(exist_ok=True)
+    try:
+        DEFAULT_RUNS_DIR.mkdir(exist_ok=True)
+    except OSError as e:
+        msg = f"cannot create {DEFAULT_RUNS_DIR}/ for the recording: {e.strerror}"
+        raise OutputError(msg) from None
     stamp = datetime.now().strftime("%Y%m%d-%H%M%S")
     path = DEFAULT_RUNS_DIR / f"{city.name}-seed{city.seed}-{stamp}.rrd"
     n = 1

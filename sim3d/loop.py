@@ -25,6 +25,7 @@ from sim3d.cities.model import City, ObstacleKind
 from sim3d.cities.registry import resolve_city_spec
 from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
 from sim3d.controllers.logic import LogicMode
+from sim3d.errors import UnknownNameError
 from sim3d.fdm import FlightStart
 from sim3d.outcome import MissionMetrics, MissionResult, Outcome
 from sim3d.rangefinder import Rangefinders, RangeScan
@@ -83,6 +84,21 @@ def make_fdm(scenario: Scenario):
     from sim3d.fdm import JSBSimFDM
 
     return JSBSimFDM(scenario.aircraft.name, dt_s=dt_s)
+
+
+def check_flyable(scenario: Scenario, city: City) -> None:
+    """Raise the user's error now (bad mission point, unknown aircraft or controller preset),
+    so a command can refuse before it creates any output."""
+    mission = resolve_mission(scenario.mission, city)
+    guidance_config_for(scenario, mission, city)
+    if scenario.aircraft.fdm == "jsbsim":
+        from sim3d.fdm import available_aircraft
+
+        if scenario.aircraft.name not in available_aircraft():
+            raise UnknownNameError(
+                f"unknown aircraft {scenario.aircraft.name!r}: expected one of "
+                f"{', '.join(available_aircraft())}"
+            )
 
 
 def fly(
