@@ -54,6 +54,7 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_filter": (("controller.filtering_enabled", False),),
     "policy_sum": (("controller.logic_policy", "sum"),),
     "policy_nearest": (("controller.logic_policy", "nearest"),),
+    "policy_commit": (("controller.logic_policy", "commit"),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
