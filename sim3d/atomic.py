@@ -1,13 +1,16 @@
-"""Output files are written whole or not at all: a temporary file beside the target, then an
-atomic rename. An interrupted or failed write leaves the target as it was, and no debris."""
+"""Output files are written whole or not at all: a temporary file beside the target (same file
+system), then an atomic rename. A failed or interrupted write leaves the target as it was, and
+no debris. Every writer of the project (summaries, plots, city exports, recordings) uses this.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import BinaryIO
 
 from sim3d.errors import OutputError
 
@@ -19,7 +22,7 @@ def check_writable(path: Path, force: bool, what: str = "output") -> Path:
         raise OutputError(f"{what} {path} is a directory: expected a file path")
     if path.exists() and not force:
         raise OutputError(f"{what} {path} already exists: pass --force to overwrite it")
-    parent = path.parent if str(path.parent) else Path(".")
+    parent = _folder(path)
     if not parent.is_dir():
         raise OutputError(f"{what} {path}: folder {parent} does not exist; create it first")
     if not os.access(parent, os.W_OK):
@@ -27,26 +30,50 @@ def check_writable(path: Path, force: bool, what: str = "output") -> Path:
     return path
 
 
+def temp_beside(path: Path) -> Path:
+    """Create an empty temporary file in `path`'s folder (hidden, ``.NAME.*.tmp``), with the
+    mode a plain new file would get (mkstemp's own 0600 would survive the rename)."""
+    path = Path(path)
+    if path.is_dir():
+        raise OutputError(f"{path}: is a folder; expected a file name")
+    folder = _folder(path)
+    if not folder.is_dir():
+        raise OutputError(f"{path}: folder {folder} does not exist")
+    try:
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    except OSError as e:
+        raise OutputError(f"{path}: cannot write there ({e.strerror})") from None
+    os.close(fd)
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    return Path(tmp)
+
+
 @contextlib.contextmanager
 def atomic_path(path: Path) -> Iterator[Path]:
-    """Yield a temporary path in the target's folder; on success rename it onto `path`."""
+    """Yield a temporary path beside `path`; when the block succeeds, rename it onto `path`."""
     path = Path(path)
+    tmp = temp_beside(path)
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+        yield tmp
+        os.replace(tmp, path)
     except OSError as e:
-        raise OutputError(f"cannot write {path}: {e.strerror}") from None
-    os.close(fd)
-    tmp_path = Path(tmp)
-    try:
-        yield tmp_path
-        os.replace(tmp_path, path)
-    except OSError as e:
-        raise OutputError(f"cannot write {path}: {e.strerror}") from None
+        raise OutputError(f"{path}: cannot write ({e.strerror})") from None
     finally:
         with contextlib.suppress(FileNotFoundError):
-            tmp_path.unlink()
+            tmp.unlink()
+
+
+def write_atomically(path: Path, write: Callable[[BinaryIO], object]) -> None:
+    """Call `write(binary file)` on a temporary file, then rename it over `path`."""
+    with atomic_path(path) as tmp, open(tmp, "wb") as f:
+        write(f)
 
 
 def write_text_atomic(path: Path, text: str) -> None:
-    with atomic_path(path) as tmp:
-        tmp.write_text(text, encoding="utf-8")
+    write_atomically(path, lambda f: f.write(text.encode("utf-8")))
+
+
+def _folder(path: Path) -> Path:
+    return path.parent if str(path.parent) else Path(".")

@@ -8,10 +8,9 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
-import tempfile
 from pathlib import Path
 
+from sim3d.atomic import write_atomically
 from sim3d.cities.generate import generate_city
 from sim3d.cities.model import City, ObstacleKind
 from sim3d.cities.registry import load_preset, preset_names, resolve_city_spec
@@ -185,7 +184,7 @@ def plot_city(city: City, path: Path) -> None:
         ax.set_ylabel("north (m)")
         ax.set_title(f"{city.name} (seed {city.seed})")
         ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.08), ncol=4, fontsize=7)
-        _write_atomically(path, lambda f: fig.savefig(f, format="png", bbox_inches="tight"))
+        write_atomically(path, lambda f: fig.savefig(f, format="png", bbox_inches="tight"))
     finally:
         plt.close(fig)
 
@@ -231,27 +230,4 @@ def export_city(city: City, path: Path) -> None:
         data = scene.export(file_type=suffix[1:])
     if isinstance(data, str):
         data = data.encode("utf-8")
-    _write_atomically(path, lambda f: f.write(data))
-
-
-def _write_atomically(path: Path, write) -> None:
-    """Call write(binary file) on a temp file beside `path`, then rename it over `path`."""
-    folder = path.parent if str(path.parent) else Path(".")
-    if not folder.is_dir():
-        raise OutputError(f"{path}: folder {folder} does not exist")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    except OSError as e:
-        raise OutputError(f"{path}: cannot write there ({e.strerror})") from None
-    try:
-        with os.fdopen(fd, "wb") as f:
-            write(f)
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)  # mkstemp makes 0600; give the file the usual mode
-        os.replace(tmp, path)
-    except OSError as e:
-        raise OutputError(f"{path}: cannot write ({e.strerror})") from None
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
+    write_atomically(path, lambda f: f.write(data))

@@ -313,10 +313,9 @@ def _finish_legend(ax: Axes, extra_handles: list) -> None:
 
 
 def _save_and_close(fig: Figure, path: Path) -> None:
-    # One atomic writer for every PNG of the project (temp file beside `path`, then rename).
-    from sim3d.city_cli import _write_atomically
+    from sim3d.atomic import write_atomically
 
     try:
-        _write_atomically(Path(path), lambda f: fig.savefig(f, format="png", bbox_inches="tight"))
+        write_atomically(Path(path), lambda f: fig.savefig(f, format="png", bbox_inches="tight"))
     finally:
         fig.clear()

@@ -36,6 +36,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 import rerun_bindings
 
+from sim3d.atomic import temp_beside
 from sim3d.cities.model import ObstacleKind
 from sim3d.controllers.logic import LogicMode
 from sim3d.errors import OutputError
@@ -197,7 +198,7 @@ class RerunRecorder:
         sinks = []
         try:
             if self.path is not None:
-                self._tmp_path = _temp_beside(self.path)
+                self._tmp_path = temp_beside(self.path)
                 sinks.append(rr.FileSink(str(self._tmp_path)))
             if spawn:
                 self._rec.spawn(port=spawn_port, connect=False)
@@ -727,21 +728,6 @@ def _new_recording_id() -> str:
     import uuid
 
     return uuid.uuid4().hex
-
-
-def _temp_beside(path: Path) -> Path:
-    """Create the temporary file the recording goes to, in `path`'s folder (same file system)."""
-    folder = path.parent if str(path.parent) else Path(".")
-    if path.is_dir():
-        raise OutputError(f"{path}: is a folder; expected a file name ending in .rrd")
-    if not folder.is_dir():
-        raise OutputError(f"{path}: folder {folder} does not exist")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    except OSError as e:
-        raise OutputError(f"{path}: cannot write there ({e.strerror})") from None
-    os.close(fd)
-    return Path(tmp)
 
 
 def _remove_quietly(path: Path | None) -> None:
