@@ -73,6 +73,9 @@ RUDDER = Prop("fcs/rudder-pos-rad", "rad", "rudder, positive trailing edge left"
 DISTANCE_FROM_START = Prop(
     "position/distance-from-start-mag-mt", "m", "JSBSim's own ground distance from the IC point"
 )
+WEIGHT = Prop("inertia/weight-lbs", "lbf", "all-up weight (mass times standard gravity)")
+WING_AREA = Prop("metrics/Sw-sqft", "ft^2", "wing reference area")
+RHO = Prop("atmosphere/rho-slugs_ft3", "slug/ft^3", "air density at the aircraft")
 
 WRITTEN = (
     ROLL_CMD, ALTITUDE_CMD, AIRSPEED_CMD, BANK_LIMIT, IC_LAT, IC_LON, IC_ALT, IC_TERRAIN, IC_PSI,
@@ -80,7 +83,8 @@ WRITTEN = (
 )  # fmt: skip
 READ = (
     SIM_TIME, LAT, LON, ALT, AGL, V_N, V_E, V_D, PHI, THETA, PSI, P, Q, R, VT, ALPHA, BETA,
-    THROTTLE, ELEVATOR, AILERON, RUDDER, MIN_AIRSPEED, DISTANCE_FROM_START,
+    THROTTLE, ELEVATOR, AILERON, RUDDER, MIN_AIRSPEED, DISTANCE_FROM_START, WEIGHT, WING_AREA,
+    RHO,
 )  # fmt: skip
 
 
