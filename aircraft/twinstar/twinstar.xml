@@ -32,7 +32,7 @@
   Mass: 1.50 kg flying weight [MA07], of which 0.052 kg is the two MRL100 rangefinders (26 g
   each, Kownacki Table 1) as point masses on the wing's centre section at the CG station (so
   they do not move the CG), and the empty weight is 1.448 kg.
-  Wing loading 1.50 * 9.81 / 0.437 = 33.7 N/m^2 (the [MA07] 11.5 oz/sq ft is 35.1 N/m^2).
+  Wing loading 1.50 * 9.81 / 0.437 = 33.7 N/m^2 (the [MA07] 11.5 oz/sq ft is 34.4 N/m^2).
 
   Structural frame (JSBSim): x aft from the nose, y right, z up, metres. Wing leading edge at
   x = 0.33 m (three-view estimate), so the CG is at 0.33 + 0.085 = 0.415 m [EFW]. The
