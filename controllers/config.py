@@ -15,6 +15,8 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
+from .health import HealthConfig
+
 FilterKind = Literal["kalman", "lowpass"]
 KalmanImplementation = Literal["closed_form", "filterpy"]
 LogicPolicy = Literal["sum", "nearest", "commit"]
@@ -157,6 +159,9 @@ class GuidanceConfig:
     d_safe_turn_radii: float = 0.0
     acceptance_radius_m: float = 20.0  # a waypoint this near (horizontally) is reached
     airspeed_cmd_mps: float = 10.0  # for the autopilot's airspeed hold; paper V = 10 m/s
+    # The beam health monitor (controllers/health.py): reports dead and stuck beams, and a
+    # stuck beam's readings are withheld; no effect at all on healthy beams.
+    health: HealthConfig = field(default_factory=HealthConfig)
 
     @property
     def effective_d_safe_m(self) -> float:
@@ -208,6 +213,7 @@ class GuidanceConfig:
             ("avoidance_pid", PIDConfig),
             ("heading_pid", PIDConfig),
             ("filter", FilterConfig),
+            ("health", HealthConfig),
         ):
             v = getattr(self, name)
             _check(isinstance(v, typ), name, v, f"a {typ.__name__}")

@@ -19,6 +19,7 @@ import numpy as np
 from .conditioning import LEFT, RIGHT, BeamConditioner
 from .config import GuidanceConfig
 from .filters import RangeFilter, RawRange
+from .health import BeamHealthMonitor, BeamStatus
 from .logic import LogicController, LogicMode
 from .pid import PID
 from .waypoint import HeadingAutopilot, WaypointList
@@ -41,6 +42,7 @@ class BeamSignals:
     error_m: float  # eq. 5 saturated E (<= 0)
     pid_input_m: float  # E + w * kept rate (<= 0)
     pid_output_rad: float  # this side's PID output (signed roll)
+    status: BeamStatus = BeamStatus.OK  # the health monitor's verdict (controllers/health.py)
 
 
 @dataclass(frozen=True, slots=True)
@@ -96,13 +98,14 @@ class GuidanceLaw:
             PID(cfg.avoidance_pid, sign=1.0, reset_on_zero=True),
         )
         self.logic = LogicController(cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m)
+        self.health = BeamHealthMonitor(cfg.health)
         self.reset()
 
     def reset(self) -> None:
         """Back to the state after construction (first waypoint, no tracks, PIDs at rest)."""
         self.waypoints.reset()
         self.autopilot.reset()
-        for part in (*self._filters, *self._conditioners, *self._pids, self.logic):
+        for part in (*self._filters, *self._conditioners, *self._pids, self.logic, self.health):
             part.reset()
         self._clock_s: float | None = None
         self._since_avoidance_s = math.inf  # time since an avoidance PID last acted
@@ -152,24 +155,30 @@ class GuidanceLaw:
             raise ValueError(
                 f"ranges_m shape {ranges.shape}: expected ({times.shape[0]}, 2) [left, right]"
             )
+        north, east = float(position_ned_m[0]), float(position_ned_m[1])
         if times.shape[0]:
             t_list = times.tolist()
             cols = ranges.T.tolist()
             self._clock_s = t_list[-1]
-            for f, col in zip(self._filters, cols, strict=True):
-                f.feed(t_list, col)
-        elif self._clock_s is not None:
-            self._clock_s += dt_s
-            for f in self._filters:
-                f.coast_to(self._clock_s)
+            status = self.health.update(t_list, cols, north, east, self._clock_s)
+            for f, col, st in zip(self._filters, cols, status, strict=True):
+                # A stuck beam's readings are withheld (as no return); healthy ones pass as is.
+                f.feed(t_list, [math.nan] * len(col) if st is BeamStatus.STUCK else col)
+        else:
+            if self._clock_s is not None:
+                self._clock_s += dt_s
+                for f in self._filters:
+                    f.coast_to(self._clock_s)
+            status = self.health.update((), ((), ()), north, east, self._clock_s)
 
-        north, east = float(position_ned_m[0]), float(position_ned_m[1])
         if self.waypoints.update(north, east):
             self.autopilot.reset()
         phi_ap = self.autopilot.step(self.waypoints.current, north, east, heading_rad, dt_s)
 
         beams = []
-        for f, cond, pid in zip(self._filters, self._conditioners, self._pids, strict=True):
+        for f, cond, pid, st in zip(
+            self._filters, self._conditioners, self._pids, status, strict=True
+        ):
             r, rate = f.range_m, f.rate_mps
             x_h, y_h, z_h, d_ned, ground, obst, d_rate, e, u_in = cond.condition(
                 r, rate, roll_rad, pitch_rad, height_agl_m, dt_s
@@ -177,7 +186,20 @@ class GuidanceLaw:
             u = pid.step(u_in, dt_s)
             beams.append(
                 BeamSignals(
-                    f.last_raw_m, r, rate, x_h, y_h, z_h, d_ned, ground, obst, d_rate, e, u_in, u
+                    f.last_raw_m,
+                    r,
+                    rate,
+                    x_h,
+                    y_h,
+                    z_h,
+                    d_ned,
+                    ground,
+                    obst,
+                    d_rate,
+                    e,
+                    u_in,
+                    u,
+                    st,
                 )
             )
         left, right = beams

@@ -202,6 +202,16 @@ class JSBSimFDM:
         self.props.set(jp.WIND_E, wind_ned_mps[1] / jp.FT_TO_M)
         self.props.set(jp.WIND_D, wind_ned_mps[2] / jp.FT_TO_M)
 
+    def set_turbulence(
+        self, type_code: int, wind_20ft_mps: float, severity: int, seed: int
+    ) -> None:
+        """JSBSim's own turbulence model `type_code` (3 milspec, 4 tustin; 0 off) at the
+        intensity of `wind_20ft_mps` and exceedance curve `severity`, from random `seed`."""
+        self.props.set(jp.RANDOM_SEED, seed)
+        self.props.set(jp.TURB_TYPE, type_code)
+        self.props.set(jp.TURB_WIND_20FT, wind_20ft_mps / jp.FT_TO_M)
+        self.props.set(jp.TURB_SEVERITY, severity)
+
     def step(self, n: int = 1) -> None:
         """Advance `n` JSBSim steps of `dt_s`."""
         if not self._ready:

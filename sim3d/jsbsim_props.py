@@ -45,6 +45,15 @@ IC_BETA = Prop("ic/beta-rad", "rad", "sideslip")
 WIND_N = Prop("atmosphere/wind-north-fps", "ft/s", "steady wind toward north")
 WIND_E = Prop("atmosphere/wind-east-fps", "ft/s", "steady wind toward east")
 WIND_D = Prop("atmosphere/wind-down-fps", "ft/s", "steady wind downward")
+# Turbulence (JSBSim FGWinds; sim3d.wind chooses the values).
+TURB_TYPE = Prop("atmosphere/turb-type", "enum", "0 none, 3 milspec, 4 tustin (Dryden)")
+TURB_WIND_20FT = Prop(
+    "atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", "ft/s", "wind at 20 ft (intensity)"
+)
+TURB_SEVERITY = Prop(
+    "atmosphere/turbulence/milspec/severity", "0..7", "MIL-F-8785C exceedance curve index"
+)
+RANDOM_SEED = Prop("atmosphere/randomseed", "int", "seed of the turbulence generator")
 
 # State.
 SIM_TIME = Prop("simulation/sim-time-sec", "s", "simulated time")
@@ -79,7 +88,8 @@ RHO = Prop("atmosphere/rho-slugs_ft3", "slug/ft^3", "air density at the aircraft
 
 WRITTEN = (
     ROLL_CMD, ALTITUDE_CMD, AIRSPEED_CMD, BANK_LIMIT, IC_LAT, IC_LON, IC_ALT, IC_TERRAIN, IC_PSI,
-    IC_VT, IC_ALPHA, IC_GAMMA, IC_PHI, IC_BETA, WIND_N, WIND_E, WIND_D,
+    IC_VT, IC_ALPHA, IC_GAMMA, IC_PHI, IC_BETA, WIND_N, WIND_E, WIND_D, TURB_TYPE, TURB_WIND_20FT,
+    TURB_SEVERITY, RANDOM_SEED,
 )  # fmt: skip
 READ = (
     SIM_TIME, LAT, LON, ALT, AGL, V_N, V_E, V_D, PHI, THETA, PSI, P, Q, R, VT, ALPHA, BETA,

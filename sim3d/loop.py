@@ -26,12 +26,14 @@ from sim3d.cities.registry import resolve_city_spec
 from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
 from sim3d.controllers.logic import LogicMode
 from sim3d.errors import UnknownNameError
+from sim3d.faults import fault_injector
 from sim3d.fdm import FlightStart
 from sim3d.outcome import MissionMetrics, MissionResult, Outcome
 from sim3d.rangefinder import Rangefinders, RangeScan
 from sim3d.recorder import NullRecorder, Recorder
 from sim3d.scenario import Mission, Scenario, guidance_config_for, resolve_mission
 from sim3d.state import AircraftState
+from sim3d.wind import check_wind_backend, wind_driver
 from sim3d.world import World
 
 # A state is "absurd" (diverged) outside these bounds even if finite.
@@ -91,6 +93,7 @@ def check_flyable(scenario: Scenario, city: City) -> None:
     so a command can refuse before it creates any output."""
     mission = resolve_mission(scenario.mission, city)
     guidance_config_for(scenario, mission, city)
+    check_wind_backend(scenario.wind, scenario.aircraft.fdm)
     if scenario.aircraft.fdm == "jsbsim":
         from sim3d.fdm import available_aircraft
 
@@ -120,11 +123,19 @@ def fly(
     fdm = fdm or make_fdm(scenario)
     sensor = Rangefinders(scenario.sensor, streams["sensor"])
     law = GuidanceLaw(guidance_config_for(scenario, mission, city), mission.waypoints_ne_m)
+    # Wind and faults: None unless configured, so a calm, fault-free flight is the same as ever.
+    wind = wind_driver(scenario.wind, fdm, streams["wind"])
+    faults = fault_injector(scenario.faults, scenario.sensor, streams["faults"])
     with World.from_city(city) as world:
-        return _ClosedLoop(scenario, city, mission, fdm, sensor, law, world, recorder).run(progress)
+        loop = _ClosedLoop(scenario, city, mission, fdm, sensor, law, world, recorder)
+        loop.wind, loop.faults = wind, faults
+        return loop.run(progress)
 
 
 class _ClosedLoop:
+    wind = None  # sim3d.wind.WindDriver, or None in calm air
+    faults = None  # sim3d.faults.FaultInjector, or None without faults
+
     def __init__(self, scenario, city, mission, fdm, sensor, law, world, recorder):
         self.scenario, self.city, self.mission = scenario, city, mission
         self.fdm, self.sensor, self.law, self.world = fdm, sensor, law, world
@@ -143,6 +154,8 @@ class _ClosedLoop:
             )
         )
         self.fdm.set_bank_limit(self.law.config.bank_limit_rad)
+        if self.wind is not None:
+            self.wind.start()
         self.recorder.begin(self.city, m, self.sensor, self.scenario)
 
         n = self.steps_per_tick
@@ -158,6 +171,8 @@ class _ClosedLoop:
         try:
             while state.time_s < m.time_limit_s - 1e-9:
                 # 1. Flight model: one control period of steps, keeping each pose for the pulses.
+                if self.wind is not None:
+                    self.wind.update(state.time_s)  # gusts
                 _pose_into(state, 0, times, positions, attitudes)
                 for i in range(1, n + 1):
                     self.fdm.step()
@@ -168,12 +183,16 @@ class _ClosedLoop:
                     break
                 # 2. Sensors: every pulse since the last tick, in one batch of rays.
                 scan = self._scan(times, positions, attitudes)
+                roll_rad, pitch_rad = state.roll_rad, state.pitch_rad
+                if self.faults is not None:  # what faulty devices tell the flight software
+                    scan = self.faults.apply(scan)
+                    roll_rad, pitch_rad = self.faults.attitude(roll_rad, pitch_rad)
                 # 3. Flight software: the guidance law's roll command.
                 out = self.law.step(
                     scan.time_s,
                     scan.range_m,
-                    state.roll_rad,
-                    state.pitch_rad,
+                    roll_rad,
+                    pitch_rad,
                     state.pos_ned_m,
                     state.yaw_rad,
                     state.height_agl_m,

@@ -3,7 +3,7 @@
     city = "grid_a"          # a preset name or a path to a city spec (.toml)
     seed = 3                 # optional: the city's own seed otherwise
     [mission]                # optional: every key defaults to the city's default mission
-    [aircraft]  [sensor]  [controller]  [rates]
+    [aircraft]  [sensor]  [controller]  [rates]  [wind]  [faults]
 
 Every key has a default in the dataclasses below, and `sim3d fly --help` lists them all (the
 CLI's options are generated from these fields, so help cannot drift from the code). A few values
@@ -27,8 +27,10 @@ from sim3d.cities.model import City
 from sim3d.controllers.config import GuidanceConfig, UnknownPresetError
 from sim3d.controllers.config import preset as controller_preset
 from sim3d.errors import ConfigError, MissionError, UnknownNameError
+from sim3d.faults import FaultConfig
 from sim3d.rangefinder import RangefinderConfig
 from sim3d.tomlconfig import from_mapping, load_toml, replace_dotted
+from sim3d.wind import WindConfig
 
 DEFAULT_CONTROLLER_PRESET = "robust"
 # Controller keys that are set from elsewhere in the scenario (see the module docstring).
@@ -110,6 +112,8 @@ class Scenario:
         default_factory=lambda: controller_preset(DEFAULT_CONTROLLER_PRESET)
     )
     rates: RatesConfig = field(default_factory=RatesConfig)
+    wind: WindConfig = field(default_factory=WindConfig)  # calm by default (sim3d.wind)
+    faults: FaultConfig = field(default_factory=FaultConfig)  # none by default (sim3d.faults)
     # The [controller] keys set on top of the preset, in order: re-applied if the preset changes.
     controller_overrides: tuple[tuple[str, Any], ...] = ()
 

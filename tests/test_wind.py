@@ -1,0 +1,181 @@
+"""Wind: the config, the 1-cosine gust, JSBSim's turbulence (seeded, by severity), drift of
+the kinematic model, and beams that follow a buffeted aircraft."""
+
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+import pytest
+
+from sim3d.cities.generate import generate_city
+from sim3d.cities.spec import city_spec_from_mapping
+from sim3d.errors import ConfigError
+from sim3d.fdm import FlightStart, JSBSimFDM
+from sim3d.frames import body_to_ned_matrices
+from sim3d.kinematic import KinematicFDM
+from sim3d.loop import check_flyable, fly
+from sim3d.recorder import MemoryRecorder
+from sim3d.scenario import Scenario, override, scenario_from_mapping
+from sim3d.wind import GustConfig, WindConfig, WindDriver, wind_driver
+
+# An open 2 km map (walls off): nothing to avoid, so only the air moves the aircraft.
+_OPEN = {
+    "name": "open",
+    "layout": "explicit",
+    "extent_east_m": 2000.0,
+    "extent_north_m": 2000.0,
+    "walls": {"enabled": False},
+    "building": [{"footprint_en_m": [[0, 1900], [20, 1900], [20, 1920], [0, 1920]], "height_m": 5}],
+    "mission": {
+        "start_north_m": 100.0,
+        "start_east_m": 1000.0,
+        "altitude_m": 30.0,
+        "heading_deg": 0.0,
+        "waypoints": [[1800.0, 1000.0]],
+    },
+}
+
+
+@pytest.fixture(scope="module")
+def open_city():
+    return generate_city(city_spec_from_mapping(_OPEN, "test"))
+
+
+def _scenario(**keys) -> Scenario:
+    s = Scenario()
+    for key, value in keys.items():
+        s = override(s, key.replace("__", "."), value, "test")
+    return s
+
+
+def test_steady_wind_is_where_it_blows_from():
+    west = WindConfig(speed_mps=5.0, from_deg=270.0).steady_ned_mps()
+    np.testing.assert_allclose(west, [0.0, 5.0, 0.0], atol=1e-12)  # from the west: toward east
+    north = WindConfig(speed_mps=3.0, from_deg=0.0).steady_ned_mps()
+    np.testing.assert_allclose(north, [-3.0, 0.0, 0.0], atol=1e-12)
+    assert WindConfig().is_calm and not WindConfig(speed_mps=0.1).is_calm
+
+
+def test_gust_is_one_minus_cosine_rise_hold_and_fall():
+    g = GustConfig(start_s=10.0, east_mps=4.0, rise_s=2.0, hold_s=3.0, fall_s=1.0)
+    assert g.end_s == 16.0
+    strength = [g.strength(t) for t in (9.0, 10.0, 11.0, 12.0, 14.0, 15.0, 15.5, 16.0, 20.0)]
+    np.testing.assert_allclose(strength, [0, 0, 0.5, 1, 1, 1, 0.5, 0, 0], atol=1e-12)
+    ts = np.linspace(9.0, 17.0, 8001)
+    s = np.array([g.strength(t) for t in ts])
+    assert np.max(np.abs(np.diff(s))) < 2e-3  # continuous: no step anywhere
+    wind = WindConfig(speed_mps=2.0, from_deg=180.0, gusts=(g,))
+    np.testing.assert_allclose(wind.wind_ned_mps(13.0), [2.0, 4.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(wind.wind_ned_mps(20.0), [2.0, 0.0, 0.0], atol=1e-12)
+
+
+class _WindLog:
+    """Stands in for a flight model: records every wind it is given."""
+
+    def __init__(self) -> None:
+        self.winds: list[np.ndarray] = []
+
+    def set_wind(self, wind_ned_mps) -> None:
+        self.winds.append(np.array(wind_ned_mps))
+
+
+def test_driver_sets_the_steady_wind_once_and_gusts_while_they_blow():
+    assert wind_driver(WindConfig(), _WindLog(), np.random.default_rng(0)) is None
+    fdm = _WindLog()
+    gust = GustConfig(start_s=1.0, north_mps=3.0, rise_s=0.5, hold_s=0.5, fall_s=0.5)
+    driver = WindDriver(WindConfig(speed_mps=1.0, from_deg=270.0, gusts=(gust,)), fdm, None)
+    driver.start()
+    for t in np.arange(0.02, 4.0, 0.02):
+        driver.update(float(t))
+    winds = np.array(fdm.winds)
+    np.testing.assert_allclose(winds[0], [0.0, 1.0, 0.0], atol=1e-12)
+    np.testing.assert_allclose(winds[-1], [0.0, 1.0, 0.0], atol=1e-12)  # the gust is over
+    assert winds[:, 0].max() == pytest.approx(3.0)
+    assert len(winds) < 1.5 / 0.02 + 3  # only while the gust changes the wind
+
+
+def test_turbulence_on_the_kinematic_model_is_refused():
+    scenario = _scenario(aircraft__fdm="kinematic", wind__turbulence="light")
+    with pytest.raises(ConfigError, match=re.escape("wind.turbulence = 'light' with aircraft.fdm")):
+        check_flyable(scenario, generate_city(city_spec_from_mapping(_OPEN, "test")))
+    driver = WindDriver(scenario.wind, KinematicFDM(dt_s=0.01), np.random.default_rng(0))
+    with pytest.raises(ConfigError, match="has no turbulence"):
+        driver.start()
+
+
+def test_wind_tables_and_options_parse_and_bad_values_name_the_key():
+    s = scenario_from_mapping(
+        {"wind": {"speed_mps": 5, "turbulence": "moderate", "gusts": [{"start_s": 3}]}}, "f.toml"
+    )
+    assert s.wind.turbulence == "moderate" and s.wind.gusts == (GustConfig(start_s=3.0),)
+    s = override(Scenario(), "wind.gusts", [{"start_s": 2.0, "east_mps": -4.0}], "--wind.gusts")
+    assert s.wind.gusts[0].east_mps == -4.0
+    for key, value, message in [
+        ("wind.turbulence", "extreme", "wind.turbulence = 'extreme': expected one of"),
+        ("wind.speed_mps", -1.0, "wind.speed_mps = -1.0: expected 0 to 50 m/s"),
+        ("wind.gusts", [{"east_mps": 1.0}], "missing 1 required positional argument: 'start_s'"),
+        ("wind.gusts", [{"start_s": 1.0, "rise_s": 0}], "rise_s = 0.0: expected a duration > 0"),
+    ]:
+        with pytest.raises(ConfigError, match=re.escape(message)):
+            override(Scenario(), key, value, "test")
+
+
+def test_a_crosswind_drifts_the_kinematic_model(open_city):
+    calm = fly(_scenario(aircraft__fdm="kinematic", mission__time_limit_s=10.0), city=open_city)
+    windy = fly(
+        _scenario(
+            aircraft__fdm="kinematic",
+            mission__time_limit_s=10.0,
+            wind__speed_mps=3.0,
+            wind__from_deg=270.0,
+        ),
+        city=open_city,
+    )
+    # The autopilot holds the heading to the waypoint (due north), so the wind drifts it east
+    # by about 3 m/s x 10 s before it crabs; calm air flies straight.
+    assert abs(calm.pos_ned_m[-1, 1] - 1000.0) < 0.1
+    assert windy.pos_ned_m[-1, 1] - 1000.0 > 5.0
+
+
+def _roll_rate_std(turbulence: str, seed: int, seconds: float = 8.0) -> float:
+    fdm = JSBSimFDM(dt_s=1.0 / 200.0)
+    fdm.reset(FlightStart(0.0, 0.0, 30.0, 0.0, 10.0))
+    driver = wind_driver(WindConfig(turbulence=turbulence), fdm, np.random.default_rng(seed))
+    if driver is not None:
+        driver.start()
+    p = []
+    for _ in range(round(seconds * 200)):
+        fdm.step()
+        p.append(fdm.state().rates_body_radps[0])
+    return float(np.std(p))
+
+
+def test_jsbsim_turbulence_is_seeded_and_grows_with_severity():
+    calm = _roll_rate_std("none", 0)
+    light = _roll_rate_std("light", 0)
+    assert light == _roll_rate_std("light", 0)  # same stream, same turbulence
+    assert light != _roll_rate_std("light", 1)
+    moderate = _roll_rate_std("moderate", 0)
+    assert calm < 1e-3 < light < moderate
+
+
+def test_turbulence_moves_the_beams_with_the_aircraft(open_city):
+    def flight(**wind):
+        rec = MemoryRecorder()
+        fly(_scenario(mission__time_limit_s=6.0, **wind), recorder=rec, city=open_city)
+        return rec
+
+    calm, calm_again, rough = flight(), flight(), flight(wind__turbulence="moderate")
+    axes = [np.array([s.beam_axis_ned[-1] for s in r.scans]) for r in (calm, calm_again, rough)]
+    np.testing.assert_array_equal(axes[0], axes[1])  # deterministic
+    angle = np.degrees(np.arccos(np.clip(np.sum(axes[0] * axes[2], axis=-1), -1.0, 1.0)))
+    assert angle.max() > 2.0  # the buffeted beams point elsewhere
+    # ... because they are posed from the buffeted state: each tick's last pulse is at the
+    # tick's time, so its beams are the state's attitude applied to the body-frame beams.
+    beams_body = np.array([[math.cos(math.radians(20)), s * math.sin(math.radians(20)), 0.0]
+                           for s in (-1.0, 1.0)])  # fmt: skip
+    rpy = np.array([st.rpy_rad for st in rough.states])
+    expected = np.einsum("kij,bj->kbi", body_to_ned_matrices(rpy), beams_body)
+    np.testing.assert_allclose(axes[2], expected, atol=1e-9)
