@@ -83,6 +83,8 @@ _TICK_COLUMNS = (
     "pid_in_r",
     "pid_out_l",
     "pid_out_r",
+    "health_l",
+    "health_r",
 )
 _C = {name: i for i, name in enumerate(_TICK_COLUMNS)}
 _DEG = 180.0 / math.pi
@@ -131,6 +133,10 @@ _SERIES = (
     _series("plots/airspeed_mps", ("airspeed",), ["airspeed"], [(60, 130, 230)]),
     _series("plots/clearance_m", ("clearance",), ["clearance"], [(200, 80, 200)]),
     _series("plots/mode", ("mode",), ["logic mode"], [(30, 30, 30)]),
+    # The flight software's beam health (controllers/health.py): 0 ok, 1 dead, 2 stuck.
+    _series(
+        "plots/beam_status", ("health_l", "health_r"), ["left", "right"], [_LEFT_RGB, _RIGHT_RGB]
+    ),
 )
 _RAW_RANGE_ENTITY = "plots/range/raw"
 
@@ -189,6 +195,8 @@ class RerunRecorder:
         self._pulses: list[tuple] = []  # per tick: (time_s, range_m, origin_ned, axis_ned)
         self._mode_changes: list[tuple[float, LogicMode]] = []
         self._last_mode: LogicMode | None = None
+        self._health_changes: list[tuple[float, str, str]] = []  # (time, text, level)
+        self._last_health = (0, 0)
         self._trail_last_enu: np.ndarray | None = None
         self._trail_index = 0
         self._max_range_m = 100.0
@@ -277,12 +285,21 @@ class RerunRecorder:
                 right.pid_input_m,
                 left.pid_output_rad,
                 right.pid_output_rad,
+                int(left.status),
+                int(right.status),
             )
         )
         self._pulses.append((scan.time_s, scan.range_m, scan.beam_origin_ned_m, scan.beam_axis_ned))
         if guidance.mode != self._last_mode:
             self._mode_changes.append((state.time_s, guidance.mode))
             self._last_mode = guidance.mode
+        health = (left.status, right.status)
+        if health != self._last_health:
+            for side, old, new in zip(("left", "right"), self._last_health, health, strict=True):
+                if old != new:
+                    text = f"beam {side}: {new.name.lower()} (health monitor)"
+                    self._health_changes.append((state.time_s, text, "WARN" if new else "INFO"))
+            self._last_health = health
         if len(self._ticks) == self._n_flush:
             self._flush()
 
@@ -363,6 +380,16 @@ class RerunRecorder:
                 ),
             )
             self._mode_changes.clear()
+        if self._health_changes:
+            rec.send_columns(
+                "log",
+                [rr.TimeColumn(TIMELINE, duration=[t for t, _, _ in self._health_changes])],
+                rr.TextLog.columns(
+                    text=[text for _, text, _ in self._health_changes],
+                    level=[level for _, _, level in self._health_changes],
+                ),
+            )
+            self._health_changes.clear()
         self._last_time_s = float(rows[-1, _C["t"]])
         self._ticks.clear()
         self._pulses.clear()
