@@ -41,6 +41,11 @@ def _ordered(name: str, lo: float, hi: float) -> None:
         raise ValueError(f"{name} = {hi!r}: expected >= the matching _min ({lo!r})")
 
 
+# An absurd size (a typo of a few zeros) is refused before any mesh is built: 10 km a side is
+# ~6 times the area of the largest city benchmarked (tools/bench_cities.py, 10,169 buildings).
+MAX_MAP_SIDE_M = 10_000.0
+
+
 @dataclass(frozen=True)
 class GridSpec:
     """A regular grid: square blocks separated by streets, centred in the map."""
@@ -295,6 +300,12 @@ class CitySpec:
             raise ValueError(
                 f"layout = {self.layout!r}: [[building]] and [[clutter_item]] need "
                 "layout = 'explicit'"
+            )
+        east, north = self.extent_m
+        if max(east, north) > MAX_MAP_SIDE_M:
+            raise ValueError(
+                f"map size {east:.0f} x {north:.0f} m: expected at most {MAX_MAP_SIDE_M:.0f} m a "
+                "side (larger cities do not fit a flight's memory; check the sizes and counts)"
             )
 
     def _check_explicit_buildings(self) -> None:

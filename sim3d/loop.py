@@ -25,7 +25,7 @@ from sim3d.cities.model import City, ObstacleKind
 from sim3d.cities.registry import resolve_city_spec
 from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
 from sim3d.controllers.logic import LogicMode
-from sim3d.errors import UnknownNameError
+from sim3d.errors import AircraftError, UnknownNameError
 from sim3d.faults import fault_injector
 from sim3d.fdm import FlightStart
 from sim3d.outcome import MissionMetrics, MissionResult, Outcome
@@ -102,6 +102,18 @@ def check_flyable(scenario: Scenario, city: City) -> None:
                 f"unknown aircraft {scenario.aircraft.name!r}: expected one of "
                 f"{', '.join(available_aircraft())}"
             )
+    if not mission.airspeed_mps < _MAX_AIRSPEED_MPS:
+        raise AircraftError(
+            f"start airspeed {mission.airspeed_mps:g} m/s: expected below "
+            f"{_MAX_AIRSPEED_MPS:g} m/s (faster counts as a diverged flight)"
+        )
+    # The flight model's own start checks (too slow to fly, under the ground): a model load and
+    # its spin-up, some 30 ms, so a command refuses before it writes anything.
+    make_fdm(scenario).reset(_flight_start(mission))
+
+
+def _flight_start(m: Mission) -> FlightStart:
+    return FlightStart(m.start_north_m, m.start_east_m, m.altitude_m, m.heading_rad, m.airspeed_mps)
 
 
 def fly(
@@ -148,11 +160,7 @@ class _ClosedLoop:
 
     def run(self, progress: ProgressFn | None) -> Flight:
         m = self.mission
-        state = self.fdm.reset(
-            FlightStart(
-                m.start_north_m, m.start_east_m, m.altitude_m, m.heading_rad, m.airspeed_mps
-            )
-        )
+        state = self.fdm.reset(_flight_start(m))
         self.fdm.set_bank_limit(self.law.config.bank_limit_rad)
         if self.wind is not None:
             self.wind.start()

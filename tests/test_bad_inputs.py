@@ -1,0 +1,189 @@
+"""The bad-input catalogue: every way a user can get the input wrong, across the command line,
+scenario files and city spec files. Each gets one line on stderr naming the bad value and what
+was expected, the exit code of its class (sim3d.errors), no traceback, and no file written.
+
+Run in-process through `sim3d.cli.main` (the same code path as the command, without a Python
+start-up per case); tests/test_cli.py runs a few of the same as real subprocesses.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from sim3d.cli import main
+
+USAGE, CONFIG, UNKNOWN, MISSION, OUTPUT, AIRCRAFT = 64, 65, 66, 67, 68, 69
+
+# Files each case may use; the test checks they are all still there, unchanged, and alone.
+_FILES: dict[str, bytes] = {
+    "exists.rrd": b"keep me",
+    "malformed.toml": b'city = "grid_a"\n[mission\naltitude_m = 30\n',
+    "unknown_key.toml": b"[sensor]\nalpha = 40.0\n",
+    "wrong_type.toml": b'[mission]\naltitude_m = "high"\n',
+    "nan.toml": b"[sensor]\nnoise_std_m = nan\n",
+    "binary.toml": b"\xff\xfe\x00\x01 not text",
+    "unknown_city.toml": b'city = "paper_fig99"\n',
+    "unknown_table.toml": b"[engine]\nthrust_n = 3\n",
+    "gust_no_start.toml": b"[[wind.gusts]]\neast_mps = 3.0\n",
+    "turbulent_kinematic.toml": b'[aircraft]\nfdm = "kinematic"\n[wind]\nturbulence = "light"\n',
+    "bad_preset.toml": b'controller_preset = "fastest"\n',
+    "city_negative_block.toml": b'name = "neg"\n[grid]\nblock_m = -80.0\n',
+    "city_absurd_size.toml": b'name = "huge"\n[grid]\nblocks_east = 100000\n',
+    "city_unknown_key.toml": b'name = "typo"\n[grid]\nblocks_est = 6\n',
+    "city_nan_height.toml": b'name = "nan"\n[buildings]\nheight_max_m = nan\n',
+    "city_bad_layout.toml": b'name = "bad"\nlayout = "hexagonal"\n',
+    "city_start_in_building.toml": (
+        b'name = "walled"\nlayout = "explicit"\nextent_east_m = 200.0\nextent_north_m = 200.0\n'
+        b"[[building]]\nfootprint_en_m = [[50, 50], [150, 50], [150, 150], [50, 150]]\n"
+        b"height_m = 40.0\n[mission]\nstart_north_m = 100.0\nstart_east_m = 100.0\n"
+        b"altitude_m = 30.0\nheading_deg = 0.0\nwaypoints = [[190.0, 190.0]]\n"
+    ),
+}
+_FLY = ("fly", "--mission.time_limit_s", "0.5")  # a case that wrongly flew would end at once
+
+# (id, argv, exit code, what the one line must say)
+CASES = [
+    # --- the command line -----------------------------------------------------------------
+    ("unknown-option", [*_FLY, "--no-such-option", "1"], USAGE, "unrecognized arguments"),
+    ("seed-not-int", [*_FLY, "--seed", "abc"], USAGE, "--seed: invalid int value: 'abc'"),
+    ("fdm-choice", [*_FLY, "--fdm", "xplane"], USAGE, "--fdm: invalid choice: 'xplane'"),
+    ("negative-seed", [*_FLY, "--seed", "-1"], CONFIG, "seed = -1: expected an integer >= 0"),
+    ("nan-option", [*_FLY, "--sensor.pulse_rate_hz", "nan"], CONFIG, "= nan: expected a finite"),
+    ("float-for-int", [*_FLY, "--sensor.divergence_rays", "2.5"], CONFIG, "= 2.5: expected an int"),
+    ("negative-rate", [*_FLY, "--rates.fdm_hz", "-200"], CONFIG, "fdm_hz = -200.0: expected a"),
+    ("zero-altitude", [*_FLY, "--mission.altitude_m", "0"], CONFIG, "altitude_m = 0.0: expected"),
+    ("bad-turbulence", [*_FLY, "--wind.turbulence", "extreme"], CONFIG, "turbulence = 'extreme'"),
+    ("bad-fault-rate", [*_FLY, "--faults.spike_rate", "2"], CONFIG, "spike_rate = 2.0: expected"),
+    ("unknown-city", [*_FLY, "--city", "atlantis"], UNKNOWN, "city 'atlantis': no such preset"),
+    ("unknown-aircraft", [*_FLY, "--aircraft.name", "cessna"], UNKNOWN, "aircraft 'cessna'"),
+    ("unknown-controller", [*_FLY, "--controller_preset", "fastest"], UNKNOWN, "'fastest'"),
+    (
+        "start-in-building",
+        [*_FLY, "--mission.start_north_m", "115.9", "--mission.start_east_m", "355.5"],
+        MISSION,
+        "start (north 115.9 m, east 355.5 m, altitude 30.0 m) is inside building",
+    ),
+    (
+        "waypoint-off-map",
+        [*_FLY, "--mission.waypoints", "[[1e6, 1e6]]"],
+        MISSION,
+        "waypoint 0 (north 1000000.0 m, east 1000000.0 m, altitude 30.0 m) is outside the map",
+    ),
+    ("too-slow", [*_FLY, "--mission.airspeed_mps", "2"], AIRCRAFT, "2.0 m/s is below what"),
+    ("too-fast", [*_FLY, "--mission.airspeed_mps", "200"], AIRCRAFT, "200 m/s: expected below 80"),
+    ("record-exists", [*_FLY, "--record", "exists.rrd"], OUTPUT, "exists.rrd already exists"),
+    ("record-is-dir", [*_FLY, "--record", "."], OUTPUT, "recording . is a directory"),
+    ("no-such-folder", [*_FLY, "--summary", "no/dir/s.json"], OUTPUT, "folder no/dir does not"),
+    ("under-a-file", [*_FLY, "--plot", "exists.rrd/p.png"], OUTPUT, "folder exists.rrd does not"),
+    # --- scenario files -------------------------------------------------------------------
+    ("scenario-missing", [*_FLY, "--scenario", "none.toml"], CONFIG, "none.toml: no such file"),
+    ("malformed-toml", [*_FLY, "--scenario", "malformed.toml"], CONFIG, "malformed TOML"),
+    ("scenario-unknown-key", [*_FLY, "--scenario", "unknown_key.toml"], CONFIG, "alpha: unknown"),
+    (
+        "scenario-unknown-table",
+        [*_FLY, "--scenario", "unknown_table.toml"],
+        CONFIG,
+        "engine: unknown key; expected one of",
+    ),
+    (
+        "scenario-wrong-type",
+        [*_FLY, "--scenario", "wrong_type.toml"],
+        CONFIG,
+        "mission.altitude_m = 'high': expected a number",
+    ),
+    ("scenario-nan", [*_FLY, "--scenario", "nan.toml"], CONFIG, "noise_std_m = nan: expected a"),
+    ("scenario-binary", [*_FLY, "--scenario", "binary.toml"], CONFIG, "not a UTF-8 text file"),
+    ("scenario-dir", [*_FLY, "--scenario", "."], CONFIG, ".: is a directory, expected a .toml"),
+    ("scenario-city", [*_FLY, "--scenario", "unknown_city.toml"], UNKNOWN, "'paper_fig99'"),
+    ("scenario-preset", [*_FLY, "--scenario", "bad_preset.toml"], UNKNOWN, "'fastest'"),
+    (
+        "gust-without-start",
+        [*_FLY, "--scenario", "gust_no_start.toml"],
+        CONFIG,
+        "wind.gusts[0]: GustConfig.__init__() missing 1 required positional argument: 'start_s'",
+    ),
+    (
+        "turbulence-kinematic",
+        [*_FLY, "--scenario", "turbulent_kinematic.toml"],
+        CONFIG,
+        "wind.turbulence = 'light' with aircraft.fdm = 'kinematic': expected",
+    ),
+    # --- city spec files ------------------------------------------------------------------
+    (
+        "city-negative-size",
+        [*_FLY, "--city", "city_negative_block.toml"],
+        CONFIG,
+        "grid.block_m = -80.0: expected > 0",
+    ),
+    (
+        "city-absurd-size",
+        ["city", "show", "city_absurd_size.toml"],
+        CONFIG,
+        "map size 12000080 x 800 m: expected at most 10000 m a side",
+    ),
+    (
+        "city-unknown-key",
+        ["city", "show", "city_unknown_key.toml"],
+        CONFIG,
+        "grid.blocks_est: unknown key; expected one of block_m, blocks_east",
+    ),
+    (
+        "city-nan",
+        [*_FLY, "--city", "city_nan_height.toml"],
+        CONFIG,
+        "buildings.height_max_m = nan: expected a finite number",
+    ),
+    ("city-layout", ["city", "show", "city_bad_layout.toml"], CONFIG, "layout = 'hexagonal'"),
+    (
+        "city-start-in-building",
+        [*_FLY, "--city", "city_start_in_building.toml"],
+        MISSION,
+        "start (north 100.0 m, east 100.0 m, altitude 30.0 m) is inside building 0",
+    ),
+    ("city-export-format", ["city", "export", "grid_a", "m.xyz"], OUTPUT, "unknown mesh format"),
+    # --- sweeps ---------------------------------------------------------------------------
+    ("sweep-no-runs", ["sweep", "--runs", "0", "--out", "sw"], CONFIG, "--runs 0: expected >= 1"),
+    (
+        "sweep-unknown-param",
+        ["sweep", "--param", "nosuch=1,2", "--out", "sw"],
+        UNKNOWN,
+        "--param nosuch: unknown parameter",
+    ),
+    (
+        "sweep-bad-value",
+        ["sweep", "--param", "alpha_deg=30,-5", "--out", "sw"],
+        CONFIG,
+        "setting alpha_deg=-5: sensor.alpha_deg = -5.0: expected in (0, 180) degrees",
+    ),
+]
+
+
+def test_the_catalogue_is_broad():
+    assert len(CASES) >= 25
+    assert len({c[0] for c in CASES}) == len(CASES)
+    assert {c[2] for c in CASES} == {USAGE, CONFIG, UNKNOWN, MISSION, OUTPUT, AIRCRAFT}
+
+
+@pytest.mark.parametrize(
+    ("argv", "code", "message"), [c[1:] for c in CASES], ids=[c[0] for c in CASES]
+)
+def test_bad_input_is_one_line_its_code_and_nothing_written(
+    tmp_path, monkeypatch, capsys, argv, code, message
+):
+    for name, content in _FILES.items():
+        (tmp_path / name).write_bytes(content)
+    monkeypatch.chdir(tmp_path)
+    try:
+        rc = main(argv)
+    except SystemExit as e:  # argparse's usage errors exit from inside the parser
+        rc = e.code
+    captured = capsys.readouterr()
+    assert rc == code, captured.err
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("sim3d: error: "), captured.err
+    assert message in lines[0]
+    assert "Traceback" not in captured.err and not captured.out
+    # Nothing written, nothing half-written, nothing clobbered.
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(_FILES)
+    for name, content in _FILES.items():
+        assert (tmp_path / name).read_bytes() == content

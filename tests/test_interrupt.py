@@ -1,0 +1,97 @@
+"""Ctrl-C: `sim3d fly` closes its recording cleanly, `sim3d sweep` keeps every finished row.
+
+The signal goes to the whole process group, as a terminal's Ctrl-C does (workers included).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+_TIMEOUT_S = 180.0
+
+
+def _start(args: list[str], cwd: Path) -> subprocess.Popen:
+    env = {**os.environ, "CI": os.environ.get("CI", "1")}
+    return subprocess.Popen(
+        [sys.executable, "-m", "sim3d.cli", *args],
+        cwd=cwd,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        start_new_session=True,  # its own process group, so the test can Ctrl-C all of it
+    )
+
+
+def _wait_for(condition, proc: subprocess.Popen, what: str) -> None:
+    deadline = time.monotonic() + _TIMEOUT_S
+    while not condition():
+        if proc.poll() is not None:
+            pytest.fail(f"exited ({proc.returncode}) before {what}: {proc.stderr.read()}")
+        if time.monotonic() > deadline:
+            os.killpg(proc.pid, signal.SIGKILL)
+            pytest.fail(f"timed out waiting for {what}")
+        time.sleep(0.1)
+
+
+def _ctrl_c(proc: subprocess.Popen) -> tuple[int, str, str]:
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        out, err = proc.communicate(timeout=_TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        raise
+    return proc.returncode, out, err
+
+
+def test_ctrl_c_during_fly_leaves_a_valid_recording_and_no_temp_file(tmp_path):
+    proc = _start(["fly", "--city", "grid_a", "--record", "run.rrd"], tmp_path)
+    # The recorder writes to a temporary file beside the target while flying.
+    _wait_for(lambda: any(tmp_path.glob(".run.rrd.*")), proc, "the recording started")
+    time.sleep(1.5)  # well into the flight (about 15 s of wall time)
+    code, out, err = _ctrl_c(proc)
+    assert code == 130, err
+    assert "INTERRUPTED" in out and "Traceback" not in err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["run.rrd"]  # no temporary files
+    verify = subprocess.run(
+        [sys.executable, "-m", "rerun", "rrd", "verify", str(tmp_path / "run.rrd")],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert verify.returncode == 0, verify.stderr
+    assert (tmp_path / "run.rrd").stat().st_size > 50_000  # the city and the flight so far
+
+
+def test_ctrl_c_during_sweep_keeps_every_finished_row(tmp_path):
+    out_dir = tmp_path / "sw"
+    args = ["sweep", "--runs", "6", "--workers", "1", "--out", str(out_dir), "--quiet"]
+    proc = _start([*args, "--distance-m", "300"], tmp_path)
+    results = out_dir / "results.csv"
+
+    def rows() -> list[dict]:
+        if not results.exists():
+            return []
+        with results.open(newline="") as f:
+            return list(csv.DictReader(f))
+
+    _wait_for(lambda: len(rows()) >= 1, proc, "the first finished mission")
+    code, _out, err = _ctrl_c(proc)
+    assert code == 130, err
+    assert "Traceback" not in err
+    kept = rows()
+    assert 1 <= len(kept) < 6
+    text = results.read_text()
+    assert text.endswith("\n")  # no torn last line
+    for row in kept:  # every kept row is whole
+        assert row["outcome"] in {"reached", "collision", "ground", "timeout", "diverged"}
+        assert float(row["time_s"]) > 0
+    assert not [p for p in out_dir.iterdir() if p.name.endswith(".tmp")]
