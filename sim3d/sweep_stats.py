@@ -149,7 +149,9 @@ def plot_success_vs(
             py.append(k / len(rs))
             lo.append(k / len(rs) - a)
             hi.append(b - k / len(rs))
-        ax.errorbar(px, py, yerr=[lo, hi], marker="o", capsize=4, label=group)
+        # Categories (presets, ablations) are not a scale: points, no line between them.
+        style = "-" if numeric else "none"
+        ax.errorbar(px, py, yerr=[lo, hi], marker="o", capsize=4, linestyle=style, label=group)
     if not numeric:
         ax.set_xticks(xs, [str(v) for v in values])
     if mark is not None:
