@@ -55,6 +55,10 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "policy_sum": (("controller.logic_policy", "sum"),),
     "policy_nearest": (("controller.logic_policy", "nearest"),),
     "policy_commit": (("controller.logic_policy", "commit"),),
+    # One variant of the robust preset switched back to the paper's behaviour (docs/variants.md)
+    "no_commit": (("controller.logic_policy", "nearest"),),
+    "no_rate_horizon": (("controller.rate_horizon_m", 1e9),),  # beyond any beam: the paper's
+    "no_return_delay": (("controller.return_delay_s", 0.0),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
