@@ -187,3 +187,17 @@ def test_bad_input_is_one_line_its_code_and_nothing_written(
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(_FILES)
     for name, content in _FILES.items():
         assert (tmp_path / name).read_bytes() == content
+
+
+def test_nothing_in_a_file_is_executed():
+    """Specs and scenarios are TOML data (tomllib): the package has no eval, exec or pickle."""
+    import re
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    banned = re.compile(r"\b(eval|exec)\(|\bimport (pickle|marshal|shelve)\b|yaml\.load\(")
+    sources = [p for d in ("sim3d", "cities", "controllers") for p in (root / d).rglob("*.py")]
+    assert len(sources) > 20
+    offenders = [f"{p}:{i}" for p in sources for i, line in enumerate(p.read_text().splitlines())
+                 if banned.search(line)]  # fmt: skip
+    assert not offenders
