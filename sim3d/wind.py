@@ -33,9 +33,6 @@ import numpy as np
 
 from sim3d.errors import ConfigError
 
-TurbulenceLevel = Literal["none", "light", "moderate", "severe"]
-TurbulenceModel = Literal["milspec", "tustin"]
-
 _KT_TO_MPS = 0.514444
 # (wind speed at 20 ft m/s, probability-of-exceedance index): JSBSim FGWinds.h reference table.
 TURBULENCE_PRESETS: dict[str, tuple[float, int]] = {
@@ -102,8 +99,9 @@ class WindConfig:
 
     speed_mps: float = 0.0  # steady horizontal wind
     from_deg: float = 0.0  # where the steady wind blows from, clockwise from north (270 = west)
-    turbulence: TurbulenceLevel = "none"  # JSBSim's Dryden turbulence, MIL-F-8785C severity
-    turbulence_model: TurbulenceModel = "milspec"  # JSBSim's two Dryden implementations
+    # JSBSim's Dryden turbulence, MIL-F-8785C severity (the Literal is spelled out for --help).
+    turbulence: Literal["none", "light", "moderate", "severe"] = "none"
+    turbulence_model: Literal["milspec", "tustin"] = "milspec"  # JSBSim's two implementations
     gusts: tuple[GustConfig, ...] = ()  # discrete gusts ([[wind.gusts]] tables)
 
     def __post_init__(self) -> None:
