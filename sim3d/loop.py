@@ -170,7 +170,7 @@ class _ClosedLoop:
         times = np.empty(n + 1)
         positions = np.empty((n + 1, 3))
         attitudes = np.empty((n + 1, 3))
-        log_t, log_pos, log_rpy, log_cmd, log_mode, log_v = [], [], [], [], [], []
+        log = _TrajectoryLog()
         mode_ticks = dict.fromkeys(MODES, 0)
         path_m, min_clearance_m, max_roll, min_alt = 0.0, math.inf, 0.0, math.inf
         outcome, touched = Outcome.TIMEOUT, ObstacleKind.NONE
@@ -219,12 +219,7 @@ class _ClosedLoop:
                 mode_ticks[out.mode] += 1
                 max_roll = max(max_roll, abs(state.roll_rad))
                 min_alt = min(min_alt, state.altitude_m)
-                log_t.append(state.time_s)
-                log_pos.append(state.pos_ned_m)
-                log_rpy.append(state.rpy_rad)
-                log_cmd.append(roll_cmd)
-                log_mode.append(_MODE_INDEX[out.mode])
-                log_v.append(state.airspeed_mps)
+                log.append(state, roll_cmd, _MODE_INDEX[out.mode])
                 self.recorder.tick(state, scan, out, clearance)
                 if clearance <= self.radius_m:
                     outcome, touched = Outcome.COLLISION, nearest
@@ -256,12 +251,7 @@ class _ClosedLoop:
         self.recorder.end(result)
         return Flight(
             result=result,
-            time_s=np.asarray(log_t),
-            pos_ned_m=np.asarray(log_pos).reshape(-1, 3),
-            rpy_rad=np.asarray(log_rpy).reshape(-1, 3),
-            roll_cmd_rad=np.asarray(log_cmd),
-            mode=np.asarray(log_mode, dtype=int),
-            airspeed_mps=np.asarray(log_v),
+            **log.arrays(),
             city=self.city,
             mission=m,
         )
@@ -279,6 +269,38 @@ class _ClosedLoop:
             check_inside=False,
         )
         return self.sensor.measure(rays, hits)
+
+
+class _TrajectoryLog:
+    """The flight's per-tick trajectory in one growing float64 block (80 bytes a tick: a long
+    patrol keeps its whole track without a Python object per sample)."""
+
+    _COLUMNS = 10  # t, north, east, down, roll, pitch, yaw, roll command, mode, airspeed
+
+    def __init__(self, capacity: int = 4096) -> None:
+        self._rows = np.empty((capacity, self._COLUMNS))
+        self._n = 0
+
+    def append(self, state: AircraftState, roll_cmd_rad: float, mode_index: int) -> None:
+        if self._n == len(self._rows):
+            self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
+        p = state.pos_ned_m
+        self._rows[self._n] = (
+            state.time_s, p[0], p[1], p[2], state.roll_rad, state.pitch_rad, state.yaw_rad,
+            roll_cmd_rad, mode_index, state.airspeed_mps,
+        )  # fmt: skip
+        self._n += 1
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        r = self._rows[: self._n]
+        return {
+            "time_s": r[:, 0].copy(),
+            "pos_ned_m": r[:, 1:4].copy(),
+            "rpy_rad": r[:, 4:7].copy(),
+            "roll_cmd_rad": r[:, 7].copy(),
+            "mode": r[:, 8].astype(int),
+            "airspeed_mps": r[:, 9].copy(),
+        }
 
 
 def _pose_into(state: AircraftState, i: int, times, positions, attitudes) -> None:

@@ -29,6 +29,9 @@ PLAN_NAME = "sweep.json"
 ProgressFn = Callable[[int, int, float], None]  # (missions done, total, seconds elapsed)
 
 
+WORKER_MISSIONS = 40  # missions a local worker flies before a fresh process replaces it
+
+
 def _ignore_sigint() -> None:
     # Ctrl-C belongs to the parent, which cancels what is pending; a worker finishes its mission.
     signal.signal(signal.SIGINT, signal.SIG_IGN)
@@ -56,7 +59,14 @@ def open_executor(
         raise ConfigError(f"--workers {workers}: expected >= 1")
     # spawn: a fresh interpreter per worker, nothing inherited (no native library state).
     ctx = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(workers, mp_context=ctx, initializer=_ignore_sigint) as pool:
+    # A worker is replaced after WORKER_MISSIONS missions: PyBullet keeps the Python lists a
+    # city's meshes are passed in (about 5 MB a city), so a long-lived worker would grow.
+    with ProcessPoolExecutor(
+        workers,
+        mp_context=ctx,
+        initializer=_ignore_sigint,
+        max_tasks_per_child=WORKER_MISSIONS,
+    ) as pool:
         yield pool
 
 
