@@ -14,7 +14,13 @@ import os
 import signal
 import time
 from collections.abc import Callable, Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures import (
+    FIRST_COMPLETED,
+    Executor,
+    ProcessPoolExecutor,
+    as_completed,
+    wait,
+)
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from pathlib import Path
@@ -57,17 +63,48 @@ def open_executor(
     workers = workers or os.cpu_count() or 1
     if workers < 1:
         raise ConfigError(f"--workers {workers}: expected >= 1")
-    # spawn: a fresh interpreter per worker, nothing inherited (no native library state).
-    ctx = multiprocessing.get_context("spawn")
-    # A worker is replaced after WORKER_MISSIONS missions: PyBullet keeps the Python lists a
-    # city's meshes are passed in (about 5 MB a city), so a long-lived worker would grow.
-    with ProcessPoolExecutor(
-        workers,
-        mp_context=ctx,
-        initializer=_ignore_sigint,
-        max_tasks_per_child=WORKER_MISSIONS,
-    ) as pool:
+    with RecyclingProcessPool(workers, WORKER_MISSIONS) as pool:
         yield pool
+
+
+class RecyclingProcessPool(Executor):
+    """A local process pool whose workers are replaced every `tasks_per_worker` missions each.
+
+    PyBullet keeps the Python lists a city's meshes are passed in (about 5 MB a city), so a
+    long-lived worker would grow. ProcessPoolExecutor's own ``max_tasks_per_child`` cannot be
+    used: on CPython 3.11 to 3.13 it deadlocks once a worker retires with tasks still queued
+    (cpython issue gh-115634). Instead, after ``workers * tasks_per_worker`` submissions the
+    next ones go to a fresh pool, and the old one exits when its queue is done. `run_sweep`
+    keeps at most `max_in_flight` tasks submitted, so two pools overlap only briefly.
+    """
+
+    def __init__(self, workers: int, tasks_per_worker: int):
+        self.workers = workers
+        self.max_in_flight = 2 * workers  # enough to keep every worker busy between results
+        self._quota = workers * tasks_per_worker
+        self._pool: ProcessPoolExecutor | None = None
+        self._retired: list[ProcessPoolExecutor] = []
+        self._submitted = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        if self._pool is None or self._submitted >= self._quota:
+            if self._pool is not None:
+                self._pool.shutdown(wait=False)  # finishes what it was given, then exits
+                self._retired.append(self._pool)
+            # spawn: a fresh interpreter per worker, nothing inherited (no native state).
+            self._pool = ProcessPoolExecutor(
+                self.workers,
+                mp_context=multiprocessing.get_context("spawn"),
+                initializer=_ignore_sigint,
+            )
+            self._submitted = 0
+        self._submitted += 1
+        return self._pool.submit(fn, *args, **kwargs)
+
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
+        pools = [*self._retired, *([self._pool] if self._pool is not None else [])]
+        for pool in pools:
+            pool.shutdown(wait=wait, cancel_futures=cancel_futures)
 
 
 def result_columns(plan: SweepPlan) -> tuple[str, ...]:
@@ -107,25 +144,40 @@ def run_sweep(
     done_keys = {(r["setting"], r["run"]) for r in kept}
     tasks = [t for t in plan.tasks() if (t.setting_id, t.run) not in done_keys]
     t0 = time.monotonic()
-    futures: dict = {}
-    written: set = set()
+    # Submit lazily when the executor asks for it (a local pool: a few tasks ahead of its
+    # workers), all at once otherwise (Dask schedules them itself).
+    limit = getattr(executor, "max_in_flight", None) or len(tasks) or 1
+    queue = iter(tasks)
+    running: dict = {}
+
+    def top_up() -> None:
+        while len(running) < limit:
+            task = next(queue, None)
+            if task is None:
+                return
+            running[executor.submit(run_task, task)] = task
 
     def write(fut) -> None:
-        table.append(_row_of(fut, futures[fut]))
-        written.add(fut)
+        table.append(_row_of(fut, running.pop(fut)))
 
+    n = 0
     try:
-        futures = {executor.submit(run_task, t): t for t in tasks}
-        for n, fut in enumerate(as_completed(futures), 1):
-            write(fut)
-            if progress is not None:
-                progress(n, len(tasks), time.monotonic() - t0)
+        top_up()
+        while running:
+            finished, _ = wait(list(running), return_when=FIRST_COMPLETED)
+            for fut in finished:
+                write(fut)
+                n += 1
+                if progress is not None:
+                    progress(n, len(tasks), time.monotonic() - t0)
+            top_up()
     except KeyboardInterrupt:
         # Cancel what has not started; the missions in flight finish anyway (a pool cannot
         # stop them), so keep their rows too. A second Ctrl-C stops waiting for them.
-        in_flight = [f for f in futures if not f.cancel() and f not in written]
+        for fut in [f for f in running if f.cancel()]:
+            running.pop(fut)
         with contextlib.suppress(KeyboardInterrupt):
-            for fut in as_completed(in_flight):
+            for fut in as_completed(list(running)):
                 write(fut)
         raise
     finally:

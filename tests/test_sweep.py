@@ -4,11 +4,13 @@ results file (incremental, resume, torn lines, interrupt), errors as rows, and t
 from __future__ import annotations
 
 import json
+import os
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 import pytest
 
+from sim3d import sweep_exec
 from sim3d.cli import main
 from sim3d.errors import ConfigError, OutputError, UnknownNameError
 from sim3d.scenario import Scenario
@@ -21,7 +23,7 @@ from sim3d.sweep import (
     parse_param,
     run_task,
 )
-from sim3d.sweep_exec import open_executor, run_sweep
+from sim3d.sweep_exec import RecyclingProcessPool, open_executor, run_sweep
 from sim3d.sweep_table import ResultsTable, read_results
 
 # Short missions: 150 m apart, 30 s at most (about 0.3 s of wall time each).
@@ -164,10 +166,19 @@ def test_a_failing_mission_is_an_error_row():
 # --- the executor path -------------------------------------------------------------------
 
 
-def test_same_table_with_one_or_two_workers(tmp_path):
+def test_recycling_pool_replaces_its_workers():
+    # ProcessPoolExecutor(max_tasks_per_child=2) would hang here on CPython 3.11 (gh-115634).
+    with RecyclingProcessPool(workers=1, tasks_per_worker=2) as pool:
+        pids = [f.result(timeout=60) for f in [pool.submit(os.getpid) for _ in range(6)]]
+    assert len(set(pids)) == 3 and pids[0] == pids[1] != pids[2] == pids[3]
+
+
+def test_same_table_with_one_or_two_workers(tmp_path, monkeypatch):
     plan = small_plan(runs=2)
     tables = []
     for workers in (1, 2):
+        # Two workers are also replaced after each one's first mission: the table is the same.
+        monkeypatch.setattr(sweep_exec, "WORKER_MISSIONS", 1 if workers == 2 else 40)
         out = tmp_path / f"w{workers}"
         out.mkdir()
         with open_executor(workers) as ex:

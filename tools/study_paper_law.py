@@ -19,8 +19,13 @@ from sim3d.controllers.config import preset
 PRESETS = ("paper", "jsbsim_tuned", "robust")
 
 if __name__ == "__main__":
+    names = PRESETS
+    if "--presets" in sys.argv:  # e.g. --presets paper,robust (a subset, for a busy machine)
+        i = sys.argv.index("--presets")
+        names = tuple(sys.argv[i + 1].split(","))
+        del sys.argv[i : i + 2]
     distinct: dict[str, str] = {}
-    for name in PRESETS:
+    for name in names:
         key = repr(dataclasses.asdict(preset(name)))
         if key in distinct:
             print(f"preset {name} equals {distinct[key]}: flying {distinct[key]} only")

@@ -4,12 +4,15 @@
 
 One table per sweep folder: setting, N, success rate with its Wilson 95% interval, outcome
 counts, clearance percentiles (5/50/95, m) and median path over straight line (missions that
-arrived). Also, for paired settings, how many runs flip outcome against the first setting.
+arrived). Also, for paired settings, how many runs flip outcome against the first setting,
+with McNemar's exact test (a sign test on the flipped runs: Q. McNemar, Psychometrika 12(2),
+1947).
 """
 
 from __future__ import annotations
 
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -53,8 +56,20 @@ def flips(folder: Path) -> list[str]:
         common = [i for i in by[name] if i in ref]
         gained = sum(by[name][i] and not ref[i] for i in common)
         lost = sum(ref[i] and not by[name][i] for i in common)
-        out.append(f"- `{name}`: +{gained} / -{lost} of {len(common)}")
+        out.append(
+            f"- `{name}`: +{gained} / -{lost} of {len(common)} "
+            f"(exact sign test, two-sided p = {sign_test_p(gained, lost):.3f})"
+        )
     return [*out, ""]
+
+
+def sign_test_p(gained: int, lost: int) -> float:
+    """Two-sided exact sign test on the discordant pairs (McNemar's exact test)."""
+    n = gained + lost
+    if n == 0:
+        return 1.0
+    tail = sum(math.comb(n, i) for i in range(min(gained, lost) + 1)) / 2**n
+    return min(1.0, 2.0 * tail)
 
 
 if __name__ == "__main__":
