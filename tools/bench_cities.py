@@ -15,10 +15,10 @@ import math
 import time
 
 import numpy as np
+
 from sim3d.cities.generate import generate_city
 from sim3d.cities.registry import load_preset
 from sim3d.cities.spec import GridSpec
-
 from sim3d.world import World
 
 

@@ -18,9 +18,9 @@ import time
 
 import numpy as np
 import trimesh
-from sim3d.cities.model import ObstacleKind
 
 import sim3d.world as world_module
+from sim3d.cities.model import ObstacleKind
 from sim3d.rangefinder import RangefinderConfig, Rangefinders
 from sim3d.world import World
 
