@@ -4,7 +4,8 @@ For each family (grid_a, irregular, dense) two resumable sweeps over the same un
 (the same root seed, so run i is the same city, start and goal in both): `--part law` flies the
 presets "paper" and "jsbsim_tuned" (the paper's law); `--part robust` flies "robust" (the
 variants, the default) and "robust" with one variant at a time switched back off (ablations
-no_commit, no_rate_horizon, no_return_delay). 10 m/s, sensor noise and street clutter on.
+no_commit, no_rate_horizon, no_return_delay); `--part presets` flies the three presets in one
+sweep. 10 m/s, sensor noise and street clutter on.
 
     python tools/study_variants.py --family grid_a --part law --runs 500
     python tools/study_variants.py --family grid_a --part robust --runs 500
@@ -30,10 +31,15 @@ if __name__ == "__main__":
         i = sys.argv.index("--part")
         part = sys.argv[i + 1]
         del sys.argv[i : i + 2]
-    if family not in FAMILIES or part not in ("law", "robust"):
-        sys.exit(f"--family {family} --part {part}: expected {', '.join(FAMILIES)} and law|robust")
+    if family not in FAMILIES or part not in ("presets", "law", "robust"):
+        sys.exit(
+            f"--family {family} --part {part}: expected {', '.join(FAMILIES)} and "
+            "presets|law|robust"
+        )
     args = ["--city", family]
-    if part == "law":
+    if part == "presets":  # the paper's law and the default, in one sweep
+        args += ["--param", "controller_preset=paper,jsbsim_tuned,robust"]
+    elif part == "law":
         args += ["--param", "controller_preset=paper,jsbsim_tuned"]
     else:
         args += ["--controller_preset", "robust"]
