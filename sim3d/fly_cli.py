@@ -7,18 +7,16 @@ dataclasses, so `--help` shows every default and cannot drift from the code.
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from datetime import datetime
 from pathlib import Path
 
 from sim3d.atomic import check_writable, write_text_atomic
+from sim3d.cli_common import ProgressLine, add_scenario_keys, scenario_keys
 from sim3d.errors import OutputError
-from sim3d.scenario import Scenario, leaf_options, load_scenario, override
-from sim3d.tomlconfig import parse_override
+from sim3d.scenario import Scenario, load_scenario, override
 
-_KEY_PREFIX = "key:"
 DEFAULT_RUNS_DIR = Path("sim3d-runs")
 
 
@@ -73,28 +71,13 @@ def add_parser(subparsers) -> None:
     )
     out.add_argument("--force", action="store_true", help="overwrite existing output files")
     out.add_argument("--quiet", action="store_true", help="no progress bar and no summary")
-    keys = p.add_argument_group(
+    add_scenario_keys(
+        p,
         "scenario keys",
-        "any key of a scenario file, e.g. --controller.d_safe_m 40; values are "
-        "TOML (--mission.waypoints '[[100, 200]]'); 'None' means taken from the city",
+        "any key of a scenario file, e.g. --controller.d_safe_m 40; values are TOML "
+        "(--mission.waypoints '[[100, 200]]'); 'None' means taken from the city",
     )
-    for key, default, type_name in leaf_options():
-        if key in ("city", "seed"):  # the options above
-            continue
-        keys.add_argument(
-            f"--{key}",
-            dest=_KEY_PREFIX + key,
-            metavar="V",
-            default=argparse.SUPPRESS,
-            help=f"{type_name} (default: {_show(default)})",
-        )
     p.set_defaults(func=run)
-
-
-def _show(value) -> str:
-    if isinstance(value, float) and math.isfinite(value):
-        return f"{value:g}"
-    return str(value)
 
 
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
@@ -105,11 +88,8 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
         scenario = override(scenario, "seed", args.seed, "--seed")
     if args.fdm is not None:
         scenario = override(scenario, "aircraft.fdm", args.fdm, "--fdm")
-    for dest, raw in vars(args).items():
-        if dest.startswith(_KEY_PREFIX):
-            key = dest[len(_KEY_PREFIX) :]
-            _, value = parse_override(f"{key}={raw}")
-            scenario = override(scenario, key, value, f"--{key}")
+    for key, value in scenario_keys(args):
+        scenario = override(scenario, key, value, f"--{key}")
     return scenario
 
 
@@ -220,26 +200,9 @@ def _summary_text(flight, record_path: Path | None, args) -> str:
     return "\n".join(lines)
 
 
-class _ProgressBar:
-    """One line on stderr, redrawn at most 10 times a second: sim time and distance to goal."""
-
-    def __init__(self, width: int = 30) -> None:
-        self.width = width
-        self._last = 0.0
+class _ProgressBar(ProgressLine):
+    """The flight's progress: simulated time against the limit, and distance to the goal."""
 
     def __call__(self, time_s: float, goal_distance_m: float, limit_s: float) -> None:
-        now = time.monotonic()
-        if now - self._last < 0.1:
-            return
-        self._last = now
-        frac = min(1.0, time_s / limit_s) if limit_s > 0 else 0.0
-        filled = int(frac * self.width)
-        bar = "#" * filled + "." * (self.width - filled)
-        sys.stderr.write(
-            f"\r[{bar}] t {time_s:6.1f}/{limit_s:.0f} s   goal {goal_distance_m:6.0f} m "
-        )
-        sys.stderr.flush()
-
-    def finish(self) -> None:
-        sys.stderr.write("\r" + " " * (self.width + 40) + "\r")
-        sys.stderr.flush()
+        fraction = time_s / limit_s if limit_s > 0 else 0.0
+        self.show(fraction, f"t {time_s:6.1f}/{limit_s:.0f} s   goal {goal_distance_m:6.0f} m")

@@ -13,12 +13,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-import time
 from pathlib import Path
 
 from sim3d.atomic import write_text_atomic
+from sim3d.cli_common import ProgressLine, add_scenario_keys, scenario_keys
 from sim3d.errors import OutputError
-from sim3d.scenario import Scenario, leaf_options, load_scenario, override
+from sim3d.scenario import Scenario, load_scenario, override
 from sim3d.sweep import (
     ABLATIONS,
     ALIASES,
@@ -28,9 +28,7 @@ from sim3d.sweep import (
     make_settings,
     parse_param,
 )
-from sim3d.tomlconfig import parse_override
 
-_KEY_PREFIX = "key:"
 EXIT_INTERRUPTED = 130
 
 
@@ -81,19 +79,12 @@ def add_parser(subparsers) -> None:
     p.add_argument("--resume", action="store_true", help="continue the sweep in DIR")
     p.add_argument("--force", action="store_true", help="start again over an existing DIR")
     p.add_argument("--quiet", action="store_true", help="no progress line and no table")
-    keys = p.add_argument_group(
-        "scenario keys", "fixed for every setting, e.g. --controller.logic_policy nearest"
+    add_scenario_keys(
+        p,
+        "scenario keys",
+        "fixed for every setting, e.g. --controller.logic_policy nearest",
+        show_defaults=False,
     )
-    for key, _default, type_name in leaf_options():
-        if key in ("city", "seed"):
-            continue
-        keys.add_argument(
-            f"--{key}",
-            dest=_KEY_PREFIX + key,
-            metavar="V",
-            default=argparse.SUPPRESS,
-            help=type_name,
-        )
     p.set_defaults(func=run)
 
 
@@ -101,11 +92,7 @@ def plan_from_args(args: argparse.Namespace) -> SweepPlan:
     """Validate everything before any mission flies (one-line errors)."""
     base = load_scenario(args.scenario) if args.scenario else Scenario()
     base = override(base, "city", args.city, "--city")
-    fixed = []
-    for dest, raw in vars(args).items():
-        if dest.startswith(_KEY_PREFIX):
-            key = dest[len(_KEY_PREFIX) :]
-            fixed.append((key, parse_override(f"{key}={raw}")[1]))
+    fixed = scenario_keys(args)
     params = tuple(parse_param(text) for text in args.param)
     ablations = tuple(check_ablation(a) for a in args.ablate)
     draw = MissionDraw(args.distance_m, args.tolerance_m, args.min_clearance_m, args.runway_m)
@@ -177,29 +164,15 @@ def write_outputs(plan: SweepPlan, out: Path, rows, missions_per_minute) -> dict
     return summary
 
 
-class _Progress:
-    """One line on stderr: missions done of total, rate, time left."""
+class _Progress(ProgressLine):
+    """The sweep's progress: missions done of total, rate, time left."""
 
-    def __init__(self, width: int = 24) -> None:
-        self.width = width
-        self._last = 0.0
+    def __init__(self) -> None:
+        super().__init__(width=24, min_interval_s=0.2)
 
     def __call__(self, done: int, total: int, elapsed_s: float) -> None:
-        now = time.monotonic()
-        if now - self._last < 0.2 and done < total:
-            return
-        self._last = now
-        frac = done / total if total else 1.0
         rate = done / elapsed_s * 60.0 if elapsed_s > 0 else 0.0
         eta_s = (total - done) / (done / elapsed_s) if done and elapsed_s > 0 else float("nan")
         eta = f"{int(eta_s // 60)}m{int(eta_s % 60):02d}s" if eta_s == eta_s else "?"
-        filled = int(frac * self.width)
-        sys.stderr.write(
-            f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} missions  "
-            f"{rate:.1f}/min  ETA {eta} "
-        )
-        sys.stderr.flush()
-
-    def finish(self) -> None:
-        sys.stderr.write("\r" + " " * (self.width + 50) + "\r")
-        sys.stderr.flush()
+        text = f"{done}/{total} missions  {rate:.1f}/min  ETA {eta}"
+        self.show(done / total if total else 1.0, text, force=done >= total)

@@ -1,0 +1,68 @@
+"""What the subcommands share: scenario keys as options, and a one-line progress display."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from typing import Any
+
+from sim3d.scenario import leaf_options
+from sim3d.tomlconfig import parse_override
+
+_KEY_PREFIX = "key:"
+_OWN_OPTIONS = ("city", "seed")  # every subcommand has its own --city and --seed
+
+
+def add_scenario_keys(parser: argparse.ArgumentParser, title: str, description: str,
+                      show_defaults: bool = True) -> None:  # fmt: skip
+    """One `--section.key V` option per leaf of the scenario (generated: help cannot drift)."""
+    group = parser.add_argument_group(title, description)
+    for key, default, type_name in leaf_options():
+        if key in _OWN_OPTIONS:
+            continue
+        shown = f"{type_name} (default: {_show(default)})" if show_defaults else type_name
+        group.add_argument(
+            f"--{key}", dest=_KEY_PREFIX + key, metavar="V", default=argparse.SUPPRESS, help=shown
+        )
+
+
+def scenario_keys(args: argparse.Namespace) -> list[tuple[str, Any]]:
+    """(dotted key, value) of every scenario key given on the command line (values as TOML)."""
+    out = []
+    for dest, raw in vars(args).items():
+        if dest.startswith(_KEY_PREFIX):
+            key = dest[len(_KEY_PREFIX) :]
+            out.append((key, parse_override(f"{key}={raw}")[1]))
+    return out
+
+
+def _show(value: Any) -> str:
+    if isinstance(value, float) and math.isfinite(value):
+        return f"{value:g}"
+    return str(value)
+
+
+class ProgressLine:
+    """One line on stderr, redrawn at most every `min_interval_s`: a bar and a caller's text."""
+
+    def __init__(self, width: int = 30, min_interval_s: float = 0.1) -> None:
+        self.width, self.min_interval_s = width, min_interval_s
+        self._last = -math.inf
+        self._longest = 0
+
+    def show(self, fraction: float, text: str, force: bool = False) -> None:
+        now = time.monotonic()
+        if not force and now - self._last < self.min_interval_s:
+            return
+        self._last = now
+        filled = int(min(max(fraction, 0.0), 1.0) * self.width)
+        line = f"[{'#' * filled}{'.' * (self.width - filled)}] {text} "
+        self._longest = max(self._longest, len(line))
+        sys.stderr.write("\r" + line)
+        sys.stderr.flush()
+
+    def finish(self) -> None:
+        sys.stderr.write("\r" + " " * self._longest + "\r")
+        sys.stderr.flush()
