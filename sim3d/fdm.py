@@ -79,6 +79,19 @@ class FlightStart:
     airspeed_mps: float
 
 
+def check_start(start: FlightStart, min_airspeed_mps: float, model: str) -> None:
+    """Refuse a start a flight model cannot fly: under the ground, or too slow for `model`."""
+    if not math.isfinite(start.altitude_m) or start.altitude_m <= 1.0:
+        raise AircraftError(
+            f"start altitude {start.altitude_m} m is at or under the ground: expected > 1 m"
+        )
+    if not start.airspeed_mps >= min_airspeed_mps:
+        raise AircraftError(
+            f"start airspeed {start.airspeed_mps} m/s is below what {model} can fly: "
+            f"expected at least {min_airspeed_mps:.1f} m/s"
+        )
+
+
 def aircraft_root() -> Path:
     """The installed package's aircraft folder (JSBSim's aircraft path)."""
     return Path(str(resources.files("sim3d.aircraft")))
@@ -139,15 +152,7 @@ class JSBSimFDM:
 
     def reset(self, start: FlightStart) -> AircraftState:
         """Place the aircraft at `start` in level flight with the motors running."""
-        if not math.isfinite(start.altitude_m) or start.altitude_m <= 1.0:
-            raise AircraftError(
-                f"start altitude {start.altitude_m} m is at or under the ground: expected > 1 m"
-            )
-        if not start.airspeed_mps >= self.min_airspeed_mps:
-            raise AircraftError(
-                f"start airspeed {start.airspeed_mps} m/s is below what {self.aircraft!r} can fly: "
-                f"expected at least {self.min_airspeed_mps:.1f} m/s (1 g stall plus margin)"
-            )
+        check_start(start, self.min_airspeed_mps, f"{self.aircraft!r} (1 g stall plus margin)")
         lat, lon = self.reference.to_geodetic(start.north_m, start.east_m)
         p = self.props
         p.set(jp.IC_TERRAIN, 0.0)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim3d.errors import AircraftError
-from sim3d.fdm import FlightStart
+from sim3d.fdm import FlightStart, check_start
 from sim3d.state import AircraftState
 
 G_MPS2 = 9.80665
@@ -54,15 +54,7 @@ class KinematicFDM:
         self._ready = False
 
     def reset(self, start: FlightStart) -> AircraftState:
-        if not math.isfinite(start.altitude_m) or start.altitude_m <= 1.0:
-            raise AircraftError(
-                f"start altitude {start.altitude_m} m is at or under the ground: expected > 1 m"
-            )
-        if not start.airspeed_mps >= self.min_airspeed_mps:
-            raise AircraftError(
-                f"start airspeed {start.airspeed_mps} m/s: expected at least "
-                f"{self.min_airspeed_mps} m/s for the kinematic model"
-            )
+        check_start(start, self.min_airspeed_mps, "the kinematic model")
         self._t = 0.0
         self._n, self._e, self._alt = start.north_m, start.east_m, start.altitude_m
         self._psi, self._phi = start.heading_rad, 0.0
