@@ -79,7 +79,7 @@ class FlightStart:
     airspeed_mps: float
 
 
-def check_start(start: FlightStart, min_airspeed_mps: float, model: str) -> None:
+def check_start(start: FlightStart, min_airspeed_mps: float, model: str, why: str = "") -> None:
     """Refuse a start a flight model cannot fly: under the ground, or too slow for `model`."""
     if not math.isfinite(start.altitude_m) or start.altitude_m <= 1.0:
         raise AircraftError(
@@ -88,7 +88,7 @@ def check_start(start: FlightStart, min_airspeed_mps: float, model: str) -> None
     if not start.airspeed_mps >= min_airspeed_mps:
         raise AircraftError(
             f"start airspeed {start.airspeed_mps} m/s is below what {model} can fly: "
-            f"expected at least {min_airspeed_mps:.1f} m/s"
+            f"expected at least {min_airspeed_mps:.1f} m/s{why}"
         )
 
 
@@ -152,7 +152,7 @@ class JSBSimFDM:
 
     def reset(self, start: FlightStart) -> AircraftState:
         """Place the aircraft at `start` in level flight with the motors running."""
-        check_start(start, self.min_airspeed_mps, f"{self.aircraft!r} (1 g stall plus margin)")
+        check_start(start, self.min_airspeed_mps, repr(self.aircraft), " (1 g stall plus margin)")
         lat, lon = self.reference.to_geodetic(start.north_m, start.east_m)
         p = self.props
         p.set(jp.IC_TERRAIN, 0.0)
