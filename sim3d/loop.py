@@ -283,7 +283,11 @@ class _TrajectoryLog:
 
     def append(self, state: AircraftState, roll_cmd_rad: float, mode_index: int) -> None:
         if self._n == len(self._rows):
-            self._rows = np.concatenate([self._rows, np.empty_like(self._rows)])
+            # Grow by doubling; only the filled rows are copied, so the new block's tail stays
+            # untouched (not resident) until it is written.
+            grown = np.empty((2 * len(self._rows), self._COLUMNS))
+            grown[: self._n] = self._rows
+            self._rows = grown
         p = state.pos_ned_m
         self._rows[self._n] = (
             state.time_s, p[0], p[1], p[2], state.roll_rad, state.pitch_rad, state.yaw_rad,

@@ -113,36 +113,14 @@ class SoakWatcher:
         pass
 
 
-_CALIBRATE = """
-import numpy as np, os, sys
-page = os.sysconf("SC_PAGE_SIZE")
-def rss():
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * page
-n = int(sys.argv[1])
-lists = [[] for _ in range(6)]
-before = rss()
-for i in range(n):  # what the loop appends per tick, with fresh objects as it gets them
-    lists[0].append(i * 0.02)
-    lists[1].append(np.array([1.0 * i, 2.0, -30.0]))
-    lists[2].append(np.array([0.1, 0.0, 1.0 * i]))
-    lists[3].append(0.5 * i)
-    lists[4].append(i % 4)
-    lists[5].append(10.0 + i * 1e-9)
-print((rss() - before) / n)
-"""
+def retained_bytes_per_tick() -> float:
+    """What `fly` keeps per control tick for the trajectory it returns: one row of its
+    float64 block (sim3d.loop._TrajectoryLog). The block's capacity doubles as it fills, but
+    pages of an `np.empty` block become resident only when written, so the resident cost is
+    the rows written."""
+    from sim3d.loop import _TrajectoryLog
 
-
-def retained_bytes_per_tick(n: int = 200_000) -> float:
-    """What `fly` keeps per control tick for the trajectory it returns (time, position (3,),
-    roll/pitch/yaw (3,), roll command, mode, airspeed, each appended to a list), measured in a
-    fresh process with the same objects, allocator overhead included."""
-    import subprocess
-
-    out = subprocess.run(
-        [sys.executable, "-c", _CALIBRATE, str(n)], capture_output=True, text=True, check=True
-    )
-    return float(out.stdout)
+    return 8.0 * _TrajectoryLog._COLUMNS
 
 
 @dataclass(frozen=True)
