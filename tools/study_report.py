@@ -72,7 +72,24 @@ def sign_test_p(gained: int, lost: int) -> float:
     return min(1.0, 2.0 * tail)
 
 
+def write_between_markers(doc: Path, text: str) -> None:
+    """Replace what stands between `<!-- study:begin -->` and `<!-- study:end -->` in `doc`."""
+    begin, end = "<!-- study:begin -->", "<!-- study:end -->"
+    body = doc.read_text()
+    i, j = body.index(begin) + len(begin), body.index(end)
+    doc.write_text(body[:i] + "\n" + text.rstrip() + "\n" + body[j:])
+
+
 if __name__ == "__main__":
-    for arg in sys.argv[1:]:
-        print(table(Path(arg)))
-        print()
+    args = sys.argv[1:]
+    target = None
+    if "--write" in args:  # --write DOC.md: put the tables between the study markers
+        k = args.index("--write")
+        target = Path(args[k + 1])
+        del args[k : k + 2]
+    tables = "\n\n".join(table(Path(arg)) for arg in args)
+    if target is None:
+        print(tables)
+    else:
+        write_between_markers(target, tables)
+        print(f"wrote the tables into {target}")
