@@ -3,9 +3,9 @@
 A small city (a grid of boxes and some poles, with the ground) and a banked, pitching circle
 flown at 25 m. Each 50 Hz control tick casts all pulses of both beams since the last tick in one
 batch, as the loop does. The cast is split into PyBullet's own rayTestBatch time and the rest of
-`World.cast_rays` (conversion, containment test). Bare JSBSim (the project's airframe and
-autopilot, 120 Hz) is timed as the reference for the issue's budget: the sensors should cost at
-most a quarter of it.
+`World.cast_rays` (conversion; no containment test, as in the loop). Bare JSBSim (the
+project's airframe and autopilot, 120 Hz) is timed as the reference for the issue's budget:
+the sensors should cost at most a quarter of it.
 
     python tools/bench_rangefinder.py [--seconds 20] [--rays 1 5 7 9] [--aircraft twinstar]
 """
@@ -107,7 +107,10 @@ def bench_sensor(world: World, rays_per_beam: int, seconds: float) -> dict[str, 
             t1 = time.perf_counter()
             rays = sensor.rays(times, pos, rpy)
             t2 = time.perf_counter()
-            hits = world.cast_rays(rays.origins_ned_m, rays.directions_ned, config.max_range_m)
+            # As the loop casts them: no containment test (the mount is in free air).
+            hits = world.cast_rays(
+                rays.origins_ned_m, rays.directions_ned, config.max_range_m, check_inside=False
+            )
             t3 = time.perf_counter()
             scan = sensor.measure(rays, hits)
             t4 = time.perf_counter()
