@@ -139,19 +139,21 @@ def fly(
     wind = wind_driver(scenario.wind, fdm, streams["wind"])
     faults = fault_injector(scenario.faults, scenario.sensor, streams["faults"])
     with World.from_city(city) as world:
-        loop = _ClosedLoop(scenario, city, mission, fdm, sensor, law, world, recorder)
-        loop.wind, loop.faults = wind, faults
+        loop = _ClosedLoop(scenario, city, mission, fdm, sensor, law, world, recorder, wind, faults)
         return loop.run(progress)
 
 
 class _ClosedLoop:
-    wind = None  # sim3d.wind.WindDriver, or None in calm air
-    faults = None  # sim3d.faults.FaultInjector, or None without faults
+    """One flight's wiring: the stages, built by `fly`, stepped in data-flow order by `run`."""
 
-    def __init__(self, scenario, city, mission, fdm, sensor, law, world, recorder):
+    def __init__(
+        self, scenario, city, mission, fdm, sensor, law, world, recorder, wind=None, faults=None
+    ):
         self.scenario, self.city, self.mission = scenario, city, mission
         self.fdm, self.sensor, self.law, self.world = fdm, sensor, law, world
         self.recorder: Recorder = recorder
+        self.wind = wind  # sim3d.wind.WindDriver, or None in calm air
+        self.faults = faults  # sim3d.faults.FaultInjector, or None without faults
         self.steps_per_tick = scenario.rates.fdm_steps_per_tick
         self.tick_s = self.steps_per_tick * fdm.dt_s
         self.radius_m = scenario.aircraft.collision_radius_m
