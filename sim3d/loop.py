@@ -25,7 +25,7 @@ from sim3d.cities.model import City, ObstacleKind
 from sim3d.cities.registry import resolve_city_spec
 from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
 from sim3d.controllers.logic import LogicMode
-from sim3d.errors import AircraftError, UnknownNameError
+from sim3d.errors import AircraftError
 from sim3d.faults import fault_injector
 from sim3d.fdm import FlightStart
 from sim3d.outcome import MissionMetrics, MissionResult, Outcome
@@ -94,21 +94,13 @@ def check_flyable(scenario: Scenario, city: City) -> None:
     mission = resolve_mission(scenario.mission, city)
     guidance_config_for(scenario, mission, city)
     check_wind_backend(scenario.wind, scenario.aircraft.fdm)
-    if scenario.aircraft.fdm == "jsbsim":
-        from sim3d.fdm import available_aircraft
-
-        if scenario.aircraft.name not in available_aircraft():
-            raise UnknownNameError(
-                f"unknown aircraft {scenario.aircraft.name!r}: expected one of "
-                f"{', '.join(available_aircraft())}"
-            )
     if not mission.airspeed_mps < _MAX_AIRSPEED_MPS:
         raise AircraftError(
             f"start airspeed {mission.airspeed_mps:g} m/s: expected below "
             f"{_MAX_AIRSPEED_MPS:g} m/s (faster counts as a diverged flight)"
         )
-    # The flight model's own start checks (too slow to fly, under the ground): a model load and
-    # its spin-up, some 30 ms, so a command refuses before it writes anything.
+    # The flight model's own checks (unknown aircraft, too slow to fly, under the ground): a
+    # model load and its spin-up, some 30 ms, so a command refuses before it writes anything.
     make_fdm(scenario).reset(_flight_start(mission))
 
 
