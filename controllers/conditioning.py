@@ -17,16 +17,27 @@ RIGHT = 1
 INF = math.inf
 
 
-def body_hit_point(range_m: float, alpha_rad: float, side: int) -> tuple[float, float]:
-    """Eq. 2: the hit point (x_b, y_b) m in the body frame (z_b = 0, beams in the wing plane)."""
+def body_hit_point(
+    range_m: float, alpha_rad: float, side: int, depression_rad: float = 0.0
+) -> tuple[float, float, float]:
+    """Eq. 2: the hit point (x_b, y_b, z_b) m in the body frame.
+
+    The paper's beams lie in the wing plane (z_b = 0); the depression variant pitches both
+    down by `depression_rad` (z_b > 0, below the wing plane).
+    """
     half = 0.5 * alpha_rad
-    return math.cos(half) * range_m, side * math.sin(half) * range_m
+    horizontal = math.cos(depression_rad) * range_m
+    return (
+        math.cos(half) * horizontal,
+        side * math.sin(half) * horizontal,
+        math.sin(depression_rad) * range_m,
+    )
 
 
 def body_to_level(
-    x_b: float, y_b: float, roll_rad: float, pitch_rad: float
+    x_b: float, y_b: float, z_b: float, roll_rad: float, pitch_rad: float
 ) -> tuple[float, float, float]:
-    """Eq. 3, read as NOTES.md says: (x_h, y_h, z_h) = R_y(pitch) @ R_x(roll) @ (x_b, y_b, 0).
+    """Eq. 3, read as NOTES.md says: (x_h, y_h, z_h) = R_y(pitch) @ R_x(roll) @ (x_b, y_b, z_b).
 
     The paper's printed eq. 3 multiplies the transposed matrices (the NED-to-body direction);
     this is the body-to-level rotation. z_h is positive below the aircraft (z down), so rolling
@@ -34,7 +45,8 @@ def body_to_level(
     """
     sp, cp = math.sin(roll_rad), math.cos(roll_rad)
     st, ct = math.sin(pitch_rad), math.cos(pitch_rad)
-    return x_b * ct + y_b * sp * st, y_b * cp, -x_b * st + y_b * sp * ct
+    z_r = y_b * sp + z_b * cp  # after the roll
+    return x_b * ct + z_r * st, y_b * cp - z_b * sp, -x_b * st + z_r * ct
 
 
 def horizontal_distance(x_h: float, y_h: float) -> float:
@@ -42,10 +54,12 @@ def horizontal_distance(x_h: float, y_h: float) -> float:
     return math.hypot(x_h, y_h)
 
 
-def horizontal_scale(alpha_rad: float, side: int, roll_rad: float, pitch_rad: float) -> float:
-    """Horizontal distance per metre of range along the beam (<= 1; 1 when level)."""
-    x_b, y_b = body_hit_point(1.0, alpha_rad, side)
-    x_h, y_h, _ = body_to_level(x_b, y_b, roll_rad, pitch_rad)
+def horizontal_scale(
+    alpha_rad: float, side: int, roll_rad: float, pitch_rad: float, depression_rad: float = 0.0
+) -> float:
+    """Horizontal distance per metre of range along the beam (<= 1; 1 when level, no depression)."""
+    x_b, y_b, z_b = body_hit_point(1.0, alpha_rad, side, depression_rad)
+    x_h, y_h, _ = body_to_level(x_b, y_b, z_b, roll_rad, pitch_rad)
     return math.hypot(x_h, y_h)
 
 
@@ -80,7 +94,8 @@ class BeamConditioner:
     `condition` returns the tuple (x_h m, y_h m, z_h m, D_ned m, ground, obstacle distance m,
     rate of approach m/s, E m, PID input m); the obstacle distance is D_ned, or inf for no
     obstacle or a ground return. Switches: `transform_enabled` False uses the range as if
-    level (the paper's 2D simplification: D_ned = range, z_h = 0, no ground rejection);
+    level (the paper's 2D simplification: D_ned = range, times the cosine of a mount
+    depression if any; z_h = 0, no ground rejection);
     `attitude_rate_term` adds D * d(scale)/dt to the rate, so the rate of D_ned is that of the
     horizontal distance, not of the slant range that the beam's tilt also changes.
     """
@@ -96,6 +111,7 @@ class BeamConditioner:
         attitude_rate_term: bool = True,
         rate_deadband_mps: float = 0.0,
         rate_horizon_m: float = INF,
+        depression_rad: float = 0.0,
     ) -> None:
         if side not in (LEFT, RIGHT):
             raise ValueError(f"side = {side!r}: expected LEFT (-1) or RIGHT (+1)")
@@ -108,7 +124,7 @@ class BeamConditioner:
         self.attitude_rate_term = attitude_rate_term
         self.rate_deadband_mps = rate_deadband_mps
         self.rate_horizon_m = rate_horizon_m
-        self._x_b, self._y_b = body_hit_point(1.0, alpha_rad, side)
+        self._x_b, self._y_b, self._z_b = body_hit_point(1.0, alpha_rad, side, depression_rad)
         self.reset()
 
     def reset(self) -> None:
@@ -124,10 +140,10 @@ class BeamConditioner:
         dt_s: float,
     ) -> tuple[float, float, float, float, bool, float, float, float, float]:
         if self.transform_enabled:
-            ux, uy, uz = body_to_level(self._x_b, self._y_b, roll_rad, pitch_rad)
+            ux, uy, uz = body_to_level(self._x_b, self._y_b, self._z_b, roll_rad, pitch_rad)
             scale = math.hypot(ux, uy)
         else:
-            ux, uy, uz, scale = self._x_b, self._y_b, 0.0, 1.0
+            ux, uy, uz, scale = self._x_b, self._y_b, 0.0, math.hypot(self._x_b, self._y_b)
         scale_prev, self._scale_prev = self._scale_prev, scale
         if range_m == INF:
             return INF, INF, math.nan, INF, False, INF, 0.0, 0.0, 0.0

@@ -126,6 +126,7 @@ class GuidanceConfig:
     """The whole law: geometry, saturation, PIDs, logic, waypoint autopilot, switches."""
 
     alpha_deg: float = 40.0  # V gap between the beams; paper's simulations used 40 deg
+    depression_deg: float = 0.0  # beams pitched down from the wing plane; 0 = the paper
     d_safe_m: float = 50.0  # paper: D_safe = 50 m
     rate_weight_s: float = 1.0  # w in PID input E + w dD/dt; the paper adds them, w = 1 s
     rate_deadband_mps: float = 0.0  # closing slower than this is ignored; 0 = the paper
@@ -177,6 +178,12 @@ class GuidanceConfig:
             "alpha_deg",
             self.alpha_deg,
             "a number in (0, 180) degrees",
+        )
+        _check(
+            _finite(self.depression_deg) and -45.0 < self.depression_deg < 45.0,
+            "depression_deg",
+            self.depression_deg,
+            "a number in (-45, 45) degrees",
         )
         for name in ("d_safe_m", "acceptance_radius_m", "airspeed_cmd_mps"):
             v = getattr(self, name)

@@ -88,6 +88,7 @@ class GuidanceLaw:
                 cfg.attitude_rate_term,
                 cfg.rate_deadband_mps,
                 cfg.rate_horizon_m,
+                math.radians(cfg.depression_deg),
             )
             for side in (LEFT, RIGHT)
         )

@@ -69,6 +69,10 @@ class RangefinderConfig:
     """
 
     alpha_deg: float = 40.0  # V gap angle between the beams; the paper's simulations use 40
+    # Both beams pitched down from the wing plane by this angle (deg, body frame); 0 = the
+    # paper's beams in the wing plane. A variant (docs/variants.md): tilted down, the beams
+    # also see buildings a little lower than the flight altitude (their roofs).
+    depression_deg: float = 0.0
     pulse_rate_hz: float = 500.0  # MRL100 pulse repetition (Table 1)
     min_range_m: float = 0.1  # MRL100 "~0.1 m" (Table 1): nearer hits are blanked
     max_range_m: float = 100.0  # MRL100 ">100 m" (Table 1): no return beyond
@@ -89,6 +93,12 @@ class RangefinderConfig:
 
     def __post_init__(self) -> None:
         _check(self.alpha_deg, 0.0 < self.alpha_deg < 180.0, "alpha_deg", "in (0, 180) degrees")
+        _check(
+            self.depression_deg,
+            -45.0 < self.depression_deg < 45.0,
+            "depression_deg",
+            "in (-45, 45) degrees below the wing plane",
+        )
         _check(self.pulse_rate_hz, self.pulse_rate_hz > 0, "pulse_rate_hz", "> 0 Hz")
         _check(self.min_range_m, self.min_range_m >= 0, "min_range_m", ">= 0 m")
         _check(
@@ -337,17 +347,21 @@ def _nearest_significant(
 def _beam_fan_body(cfg: RangefinderConfig) -> np.ndarray:
     """(2 * R, 3) unit ray directions in the body frame: per beam, the axis then a ring.
 
-    Each beam's axis lies in the wing plane (z_body = 0) at -alpha/2 (left) and +alpha/2
-    (right) from the nose. The ring's R - 1 rays sit on the footprint's edge, at half the full
-    divergence angle from the axis, evenly spaced in azimuth starting from body-down.
+    Each beam's axis is at -alpha/2 (left) and +alpha/2 (right) from the nose, pitched down
+    from the wing plane by `depression_deg` (0: in the wing plane, z_body = 0). The ring's
+    R - 1 rays sit on the footprint's edge, at half the full divergence angle from the axis,
+    evenly spaced in azimuth starting from the axis's own "down" (toward body +z).
     """
     half_alpha = math.radians(cfg.alpha_deg) / 2.0
+    dep = math.radians(cfg.depression_deg)
     half_div = cfg.divergence_mrad * 1e-3 / 2.0
     n_ring = cfg.divergence_rays - 1
     rays = []
     for side in (-1.0, 1.0):  # Beam.LEFT, Beam.RIGHT
-        axis = np.array([math.cos(half_alpha), side * math.sin(half_alpha), 0.0])
-        down = np.array([0.0, 0.0, 1.0])  # perpendicular to an axis in the wing plane
+        cd, sd = math.cos(dep), math.sin(dep)
+        axis = np.array([math.cos(half_alpha) * cd, side * math.sin(half_alpha) * cd, sd])
+        # Perpendicular to the axis, in the vertical plane through it (body +z when dep = 0).
+        down = np.array([-math.cos(half_alpha) * sd, -side * math.sin(half_alpha) * sd, cd])
         across = np.cross(axis, down)
         rays.append(axis)
         for i in range(n_ring):

@@ -7,8 +7,8 @@
 
 Every key has a default in the dataclasses below, and `sim3d fly --help` lists them all (the
 CLI's options are generated from these fields, so help cannot drift from the code). A few values
-exist once only, where two stages need them: the beams' gap angle is `sensor.alpha_deg` (the
-controller's eq. 2 uses the same), and the airspeed and waypoint acceptance radius belong to the
+exist once only, where two stages need them: the beams' gap angle `sensor.alpha_deg` and their
+depression `sensor.depression_deg` (the controller's eq. 2 uses the same), and the airspeed and waypoint acceptance radius belong to the
 mission (the controller's copies are filled from it).
 """
 
@@ -36,6 +36,7 @@ DEFAULT_CONTROLLER_PRESET = "robust"
 # Controller keys that are set from elsewhere in the scenario (see the module docstring).
 _CONTROLLER_KEYS_FROM_ELSEWHERE = {
     "alpha_deg": "sensor.alpha_deg",
+    "depression_deg": "sensor.depression_deg",
     "airspeed_cmd_mps": "mission.airspeed_mps",
     "acceptance_radius_m": "mission.acceptance_radius_m",
 }
@@ -285,6 +286,7 @@ def guidance_config_for(scenario: Scenario, mission: Mission, city: City) -> Gui
     return dataclasses.replace(
         controller_for(scenario, city),
         alpha_deg=scenario.sensor.alpha_deg,
+        depression_deg=scenario.sensor.depression_deg,
         airspeed_cmd_mps=mission.airspeed_mps,
         acceptance_radius_m=mission.acceptance_radius_m,
     )

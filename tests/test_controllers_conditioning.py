@@ -30,35 +30,45 @@ sides = st.sampled_from([LEFT, RIGHT])
 
 def test_eq2_body_hit_point_hand_computed():
     # alpha = 40 deg: cos(20 deg) = 0.9396926, sin(20 deg) = 0.3420201
-    assert body_hit_point(50.0, ALPHA, RIGHT) == pytest.approx((46.984631, 17.101007))
-    assert body_hit_point(50.0, ALPHA, LEFT) == pytest.approx((46.984631, -17.101007))
+    assert body_hit_point(50.0, ALPHA, RIGHT) == pytest.approx((46.984631, 17.101007, 0.0))
+    assert body_hit_point(50.0, ALPHA, LEFT) == pytest.approx((46.984631, -17.101007, 0.0))
+
+
+def test_depressed_beam_hit_point_hand_computed():
+    # depression 15 deg: the point is 50 sin15 = 12.940952 m below the wing plane and its
+    # in-plane part 50 cos15 = 48.296291 m splits as above (cos20, sin20).
+    x_b, y_b, z_b = body_hit_point(50.0, ALPHA, RIGHT, math.radians(15.0))
+    assert (x_b, y_b, z_b) == pytest.approx((45.383669, 16.518304, 12.940952), abs=1e-6)
 
 
 def test_eq3_hand_computed():
     # roll 30 deg, pitch 10 deg, (x_b, y_b) = (10, 5):
     # x_h = 10 cos10 + 5 sin30 sin10 = 9.848078 + 0.434120; y_h = 5 cos30 = 4.330127;
     # z_h = -10 sin10 + 5 sin30 cos10 = -1.736482 + 2.462019
-    x_h, y_h, z_h = body_to_level(10.0, 5.0, math.radians(30.0), math.radians(10.0))
+    x_h, y_h, z_h = body_to_level(10.0, 5.0, 0.0, math.radians(30.0), math.radians(10.0))
     assert (x_h, y_h, z_h) == pytest.approx((10.282198, 4.330127, 0.725537), abs=1e-6)
     assert horizontal_distance(3.0, 4.0) == 5.0
 
 
-@given(x_b=st.floats(-100, 100), y_b=st.floats(-100, 100), roll=angles, pitch=angles)
-def test_eq3_matches_the_project_frames_with_zero_yaw(x_b, y_b, roll, pitch):
-    expected = body_to_ned_matrix(roll, pitch, 0.0) @ np.array([x_b, y_b, 0.0])
-    assert np.allclose(body_to_level(x_b, y_b, roll, pitch), expected, atol=1e-9)
+coords = st.floats(-100, 100)
+
+
+@given(x_b=coords, y_b=coords, z_b=coords, roll=angles, pitch=angles)
+def test_eq3_matches_the_project_frames_with_zero_yaw(x_b, y_b, z_b, roll, pitch):
+    expected = body_to_ned_matrix(roll, pitch, 0.0) @ np.array([x_b, y_b, z_b])
+    assert np.allclose(body_to_level(x_b, y_b, z_b, roll, pitch), expected, atol=1e-9)
 
 
 @given(d=ranges, side=sides, roll=angles, pitch=angles)
 def test_transform_preserves_beam_length(d, side, roll, pitch):
-    x_b, y_b = body_hit_point(d, ALPHA, side)
-    assert math.hypot(*body_to_level(x_b, y_b, roll, pitch)) == pytest.approx(d, rel=1e-12)
+    point_b = body_hit_point(d, ALPHA, side, 0.3)
+    assert math.hypot(*body_to_level(*point_b, roll, pitch)) == pytest.approx(d, rel=1e-12)
 
 
 @given(d=ranges, side=sides)
 def test_level_beam_stays_level(d, side):
-    x_b, y_b = body_hit_point(d, ALPHA, side)
-    x_h, y_h, z_h = body_to_level(x_b, y_b, 0.0, 0.0)
+    x_b, y_b, z_b = body_hit_point(d, ALPHA, side)
+    x_h, y_h, z_h = body_to_level(x_b, y_b, z_b, 0.0, 0.0)
     assert (x_h, y_h, z_h) == (x_b, y_b, 0.0)
 
 
@@ -113,6 +123,18 @@ def test_conditioner_level_wall_near_and_closing():
     _, _, z_h, d_ned, ground, obst, rate, e, u = make().condition(40.0, -9.0, 0.0, 0.0, 30.0, 0.02)
     assert (z_h, ground, d_ned, obst) == (0.0, False, 40.0, 40.0)
     assert (rate, e, u) == (pytest.approx(-9.0), pytest.approx(-10.0), pytest.approx(-19.0))
+
+
+def test_depressed_beam_sees_a_low_roof_as_an_obstacle_and_the_street_as_ground():
+    dep = math.radians(20.0)
+    beam = make(depression_rad=dep)
+    # A roof 10 m below a level aircraft: range 10 / sin(20 deg) = 29.2 m, 27.5 m ahead.
+    _, _, z_h, d_ned, ground, obst, *_ = beam.condition(10.0 / math.sin(dep), 0.0, 0, 0, 30, 0.02)
+    assert z_h == pytest.approx(10.0) and not ground
+    assert d_ned == obst == pytest.approx(10.0 / math.tan(dep))
+    # The street 30 m below (87.7 m along the beam) is ground.
+    out = beam.condition(30.0 / math.sin(dep), 0.0, 0.0, 0.0, 30.0, 0.02)
+    assert out[4] and out[5] == math.inf
 
 
 def test_conditioner_no_obstacle_gives_zero_input():

@@ -76,8 +76,34 @@ def test_beams_in_the_wing_plane_at_half_alpha_about_the_nose():
     np.testing.assert_allclose(right, [math.cos(HALF_ALPHA), math.sin(HALF_ALPHA), 0.0])
 
 
-def test_divergence_ring_sits_on_the_footprint_edge():
-    config = RangefinderConfig(divergence_mrad=10.0, divergence_rays=7)
+def test_depressed_beams_point_down_by_the_depression_angle():
+    depression = 20.0 * DEG
+    sensor = Rangefinders(RangefinderConfig(depression_deg=20.0), np.random.default_rng(0))
+    left, right = sensor.beam_directions_body()
+    flat = math.cos(depression)
+    np.testing.assert_allclose(
+        left, [flat * math.cos(HALF_ALPHA), -flat * math.sin(HALF_ALPHA), math.sin(depression)]
+    )
+    assert right[1] == pytest.approx(-left[1]) and right[2] == pytest.approx(left[2])
+
+
+def test_depressed_beams_on_a_wall_ahead_and_the_street_beyond(north_wall):
+    config = dataclasses.replace(EXACT, depression_deg=20.0)
+    scan = scan_once(north_wall, config, [0.0, 0.0, -50.0], [0.0, 0.0, 0.0])
+    expected = (50.0 - MOUNT_X_M) / (math.cos(HALF_ALPHA) * math.cos(20.0 * DEG))
+    np.testing.assert_allclose(scan.truth_range_m[0], [expected, expected], atol=1e-9)
+    # With no wall, a level aircraft 30 m up sees the street 30 / sin(20 deg) = 87.7 m away.
+    with World({}, ground=True) as open_field:
+        scan = scan_once(open_field, config, [0.0, 0.0, -30.0], [0.0, 0.0, 0.0])
+    np.testing.assert_allclose(scan.truth_range_m[0], 30.0 / math.sin(20.0 * DEG), atol=1e-9)
+    assert list(scan.truth_kind[0]) == [ObstacleKind.GROUND] * 2
+
+
+@pytest.mark.parametrize("depression_deg", [0.0, 20.0])
+def test_divergence_ring_sits_on_the_footprint_edge(depression_deg):
+    config = RangefinderConfig(
+        divergence_mrad=10.0, divergence_rays=7, depression_deg=depression_deg
+    )
     fan = Rangefinders(config, np.random.default_rng(0)).fan_body().reshape(2, 7, 3)
     np.testing.assert_allclose(np.linalg.norm(fan, axis=2), 1.0)
     off_axis_rad = np.arccos(np.clip(np.einsum("brk,bk->br", fan, fan[:, 0]), -1.0, 1.0))
@@ -403,6 +429,8 @@ def test_pulse_grid_with_an_uneven_control_rate_and_accumulated_clock():
     [
         ("alpha_deg", 0.0),
         ("alpha_deg", 180.0),
+        ("depression_deg", 45.0),
+        ("depression_deg", math.nan),
         ("pulse_rate_hz", 0.0),
         ("min_range_m", -0.1),
         ("max_range_m", 0.1),
