@@ -126,7 +126,10 @@ class GuidanceConfig:
     """The whole law: geometry, saturation, PIDs, logic, waypoint autopilot, switches."""
 
     alpha_deg: float = 40.0  # V gap between the beams; paper's simulations used 40 deg
-    depression_deg: float = 0.0  # beams pitched down from the wing plane; 0 = the paper
+    # Both beams pitched down from the wing plane (deg); 0 = the paper's beams in the wing
+    # plane. Owned here, not by the sensor, because it is part of a variant (docs/variants.md):
+    # tilted down, the beams see the roofs of buildings lower than the flight altitude.
+    depression_deg: float = 0.0
     d_safe_m: float = 50.0  # paper: D_safe = 50 m
     rate_weight_s: float = 1.0  # w in PID input E + w dD/dt; the paper adds them, w = 1 s
     rate_deadband_mps: float = 0.0  # closing slower than this is ignored; 0 = the paper
@@ -250,12 +253,27 @@ ROBUST = replace(
 )
 """The paper's law and parameters plus three variants (docs/variants.md): the commitment
 logic, a 30 m horizon on the rate of approach, and a 2 s wings-level hold before turning back
-to the waypoint. The default of `sim3d fly`."""
+to the waypoint."""
+
+ROBUST_3D = replace(
+    ROBUST,
+    # Measured on grid_a's first 100 unseen cities (docs/variants.md): 25 deg beat 10, 15, 20
+    # and 30; a 40 deg bank beat 30 and 35 (45 deg overshoots to 55); with the tilted beams
+    # the wings-level hold costs missions (0 s beat 1 and 2 s).
+    depression_deg=25.0,
+    bank_limit_rad=math.radians(40.0),
+    return_delay_s=0.0,
+)
+"""`robust` plus what the third dimension offers (docs/variants.md): both beams pitched 25
+degrees down, so buildings lower than the flight altitude are obstacles rather than gaps into
+a block, and a 40 degree bank limit, whose 12 m turn radius fits a 40 m street. The default of
+`sim3d fly`."""
 
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
     "jsbsim_tuned": JSBSIM_TUNED,
     "robust": ROBUST,
+    "robust_3d": ROBUST_3D,
 }
 
 

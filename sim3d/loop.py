@@ -31,7 +31,13 @@ from sim3d.fdm import FlightStart
 from sim3d.outcome import MissionMetrics, MissionResult, Outcome
 from sim3d.rangefinder import Rangefinders, RangeScan
 from sim3d.recorder import NullRecorder, Recorder
-from sim3d.scenario import Mission, Scenario, guidance_config_for, resolve_mission
+from sim3d.scenario import (
+    Mission,
+    Scenario,
+    guidance_config_for,
+    resolve_mission,
+    sensor_config_for,
+)
 from sim3d.state import AircraftState
 from sim3d.wind import check_wind_backend, wind_driver
 from sim3d.world import World
@@ -125,11 +131,12 @@ def fly(
     mission = resolve_mission(scenario.mission, city)
     streams = seed_streams(city.seed)
     fdm = fdm or make_fdm(scenario)
-    sensor = Rangefinders(scenario.sensor, streams["sensor"])
+    sensor_config = sensor_config_for(scenario, city)
+    sensor = Rangefinders(sensor_config, streams["sensor"])
     law = GuidanceLaw(guidance_config_for(scenario, mission, city), mission.waypoints_ne_m)
     # Wind and faults: None unless configured, so a calm, fault-free flight is the same as ever.
     wind = wind_driver(scenario.wind, fdm, streams["wind"])
-    faults = fault_injector(scenario.faults, scenario.sensor, streams["faults"])
+    faults = fault_injector(scenario.faults, sensor_config, streams["faults"])
     with World.from_city(city) as world:
         loop = _ClosedLoop(scenario, city, mission, fdm, sensor, law, world, recorder, wind, faults)
         return loop.run(progress)

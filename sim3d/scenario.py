@@ -7,9 +7,11 @@
 
 Every key has a default in the dataclasses below, and `sim3d fly --help` lists them all (the
 CLI's options are generated from these fields, so help cannot drift from the code). A few values
-exist once only, where two stages need them: the beams' gap angle `sensor.alpha_deg` and their
-depression `sensor.depression_deg` (the controller's eq. 2 uses the same), and the airspeed and waypoint acceptance radius belong to the
-mission (the controller's copies are filled from it).
+exist once only, where two stages need them: the beams' gap angle is `sensor.alpha_deg` (the
+controller's eq. 2 uses the same); their depression below the wing plane is
+`controller.depression_deg` (a variant of the law, so presets set it; the sensor is mounted as
+the law asks); and the airspeed and waypoint acceptance radius belong to the mission (the
+controller's copies are filled from it).
 """
 
 from __future__ import annotations
@@ -24,22 +26,20 @@ import numpy as np
 
 from sim3d.cities.mission import check_point_free
 from sim3d.cities.model import City
-from sim3d.controllers.config import GuidanceConfig, UnknownPresetError
-from sim3d.controllers.config import preset as controller_preset
+from sim3d.controller_presets import OWNED_ELSEWHERE, apply_keys, flatten
+from sim3d.controller_presets import resolve_controller_preset as controller_preset
+from sim3d.controllers.config import GuidanceConfig
 from sim3d.errors import ConfigError, MissionError, UnknownNameError
 from sim3d.faults import FaultConfig
 from sim3d.rangefinder import RangefinderConfig
 from sim3d.tomlconfig import from_mapping, load_toml, replace_dotted
 from sim3d.wind import WindConfig
 
-DEFAULT_CONTROLLER_PRESET = "robust"
+DEFAULT_CONTROLLER_PRESET = "robust_3d"
 # Controller keys that are set from elsewhere in the scenario (see the module docstring).
-_CONTROLLER_KEYS_FROM_ELSEWHERE = {
-    "alpha_deg": "sensor.alpha_deg",
-    "depression_deg": "sensor.depression_deg",
-    "airspeed_cmd_mps": "mission.airspeed_mps",
-    "acceptance_radius_m": "mission.acceptance_radius_m",
-}
+_CONTROLLER_KEYS_FROM_ELSEWHERE = OWNED_ELSEWHERE
+# Sensor keys that are set from the controller (the layout a guidance variant asks for).
+_SENSOR_KEYS_FROM_ELSEWHERE = {"depression_deg": "controller.depression_deg"}
 
 
 @dataclass(frozen=True)
@@ -103,8 +103,8 @@ class RatesConfig:
 class Scenario:
     city: str = "grid_a"  # a preset name or a path to a city spec (.toml)
     seed: int | None = None  # root seed: the city's (and every random stream's); None = city's
-    # The base of [controller]: "paper", "jsbsim_tuned" or "robust" (docs/controllers.md);
-    # None: the preset the city's default mission names, else "robust".
+    # The base of [controller]: a preset name or a preset file (docs/variants.md); None: the
+    # preset the city's default mission names, else "robust_3d".
     controller_preset: str | None = None
     mission: MissionConfig = field(default_factory=MissionConfig)
     aircraft: AircraftConfig = field(default_factory=AircraftConfig)
@@ -138,10 +138,14 @@ def scenario_from_mapping(data: dict[str, Any], source: str) -> Scenario:
     for hidden in ("controller_overrides",):
         if hidden in data:
             raise ConfigError(f"{source}: {hidden}: unknown key; use a [controller] table")
+    sensor_table = data.get("sensor", {})
+    for key in _SENSOR_KEYS_FROM_ELSEWHERE:
+        if isinstance(sensor_table, dict) and key in sensor_table:
+            _refuse_owned_elsewhere(f"sensor.{key}", _SENSOR_KEYS_FROM_ELSEWHERE[key], source)
     scenario = from_mapping(Scenario, data, source)
     if preset_name is not None:
         scenario = with_controller_preset(scenario, preset_name, source)
-    for key, value in _flatten(controller_table):
+    for key, value in flatten(controller_table):
         scenario = override(scenario, f"controller.{key}", value, source)
     return scenario
 
@@ -157,17 +161,11 @@ def with_controller_preset(scenario: Scenario, name: Any, source: str) -> Scenar
 def _controller_from(name: str, overrides, source: str) -> GuidanceConfig:
     try:
         config = controller_preset(name)
-    except UnknownPresetError as e:
+    except UnknownNameError as e:
         raise UnknownNameError(f"{source}: controller_preset: {e}") from None
-    holder = _ControllerHolder(config)
-    for key, value in overrides:
-        holder = replace_dotted(holder, f"controller.{key}", value, source)
-    return holder.controller
-
-
-@dataclass(frozen=True)
-class _ControllerHolder:
-    controller: GuidanceConfig
+    except ConfigError as e:
+        raise ConfigError(f"{source}: controller_preset: {e}") from None
+    return apply_keys(config, list(overrides), source)
 
 
 def override(scenario: Scenario, dotted_key: str, value: Any, source: str) -> Scenario:
@@ -178,16 +176,21 @@ def override(scenario: Scenario, dotted_key: str, value: Any, source: str) -> Sc
         raise ConfigError(f"{source}: controller_overrides: unknown key; set controller.KEY")
     head, _, rest = dotted_key.partition(".")
     if head == "controller" and rest in _CONTROLLER_KEYS_FROM_ELSEWHERE:
-        raise ConfigError(
-            f"{source}: {dotted_key}: set {_CONTROLLER_KEYS_FROM_ELSEWHERE[rest]} instead "
-            "(one value for the whole scenario)"
-        )
+        _refuse_owned_elsewhere(dotted_key, _CONTROLLER_KEYS_FROM_ELSEWHERE[rest], source)
+    if head == "sensor" and rest in _SENSOR_KEYS_FROM_ELSEWHERE:
+        _refuse_owned_elsewhere(dotted_key, _SENSOR_KEYS_FROM_ELSEWHERE[rest], source)
     new = replace_dotted(scenario, dotted_key, value, source)
     if head == "controller" and rest:
         new = dataclasses.replace(
             new, controller_overrides=(*scenario.controller_overrides, (rest, value))
         )
     return new
+
+
+def _refuse_owned_elsewhere(dotted_key: str, owner_key: str, source: str) -> None:
+    raise ConfigError(
+        f"{source}: {dotted_key}: set {owner_key} instead (one value for the whole scenario)"
+    )
 
 
 def controller_for(scenario: Scenario, city: City) -> GuidanceConfig:
@@ -197,16 +200,6 @@ def controller_for(scenario: Scenario, city: City) -> GuidanceConfig:
     if scenario.controller_preset is None and suggested is not None:
         return _controller_from(suggested, scenario.controller_overrides, f"city {city.name}")
     return scenario.controller
-
-
-def _flatten(table: dict[str, Any], prefix: str = "") -> list[tuple[str, Any]]:
-    out = []
-    for key, value in table.items():
-        if isinstance(value, dict):
-            out.extend(_flatten(value, f"{prefix}{key}."))
-        else:
-            out.append((f"{prefix}{key}", value))
-    return out
 
 
 def leaf_options(obj: Any = None, prefix: str = "") -> list[tuple[str, Any, str]]:
@@ -219,7 +212,10 @@ def leaf_options(obj: Any = None, prefix: str = "") -> list[tuple[str, Any, str]
             rows.extend(leaf_options(value, f"{prefix}{f.name}."))
         elif f.name == "controller_overrides":
             continue
-        elif not (prefix == "controller." and f.name in _CONTROLLER_KEYS_FROM_ELSEWHERE):
+        elif not (
+            (prefix == "controller." and f.name in _CONTROLLER_KEYS_FROM_ELSEWHERE)
+            or (prefix == "sensor." and f.name in _SENSOR_KEYS_FROM_ELSEWHERE)
+        ):
             rows.append((f"{prefix}{f.name}", value, str(f.type)))
     return rows
 
@@ -281,12 +277,18 @@ def resolve_mission(config: MissionConfig, city: City) -> Mission:
     return mission
 
 
+def sensor_config_for(scenario: Scenario, city: City) -> RangefinderConfig:
+    """The rangefinders' config, mounted at the depression the controller asks for."""
+    return dataclasses.replace(
+        scenario.sensor, depression_deg=controller_for(scenario, city).depression_deg
+    )
+
+
 def guidance_config_for(scenario: Scenario, mission: Mission, city: City) -> GuidanceConfig:
     """The controller's config with the values owned by the sensor and the mission."""
     return dataclasses.replace(
         controller_for(scenario, city),
         alpha_deg=scenario.sensor.alpha_deg,
-        depression_deg=scenario.sensor.depression_deg,
         airspeed_cmd_mps=mission.airspeed_mps,
         acceptance_radius_m=mission.acceptance_radius_m,
     )

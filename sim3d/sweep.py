@@ -59,6 +59,9 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_commit": (("controller.logic_policy", "nearest"),),
     "no_rate_horizon": (("controller.rate_horizon_m", 1e9),),  # beyond any beam: the paper's
     "no_return_delay": (("controller.return_delay_s", 0.0),),
+    # The robust_3d preset's own additions, one at a time back to robust's values
+    "no_depression": (("controller.depression_deg", 0.0),),
+    "bank_30": (("controller.bank_limit_rad", math.radians(30.0)),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"

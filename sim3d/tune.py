@@ -7,8 +7,9 @@ whose seeds come from a training root seed that the evaluation sweeps never use,
 and evaluation cities never overlap. The score to maximise is the success rate, with the
 median minimum clearance as a small tie-breaker (a safer candidate wins among equals).
 
-The result is written as a scenario file: the base preset and the tuned [controller] keys,
-flown with `sim3d fly --scenario FILE` or swept with `sim3d sweep --scenario FILE`.
+The result is written as a named controller preset file (sim3d.controller_presets): the base
+preset and the tuned [controller] keys, flown with `sim3d fly --controller_preset FILE.toml`;
+committed into ``controllers/presets/`` it becomes a preset name like the built-in ones.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from pathlib import Path
 import numpy as np
 
 from sim3d.atomic import write_text_atomic
+from sim3d.controller_presets import write_preset_file
 from sim3d.errors import ConfigError
 from sim3d.scenario import Scenario, override
 from sim3d.sweep import MissionDraw, Setting, SweepPlan, run_task
@@ -37,7 +39,7 @@ _CLEARANCE_WEIGHT = 1e-3  # per metre of median clearance: breaks ties, never ou
 
 @dataclass(frozen=True)
 class TunedParam:
-    """One parameter to tune: a scenario dotted key (usually controller.*) and its bounds."""
+    """One parameter to tune: a controller dotted key (``controller.*``) and its bounds."""
 
     key: str
     low: float
@@ -45,6 +47,11 @@ class TunedParam:
     integer: bool = False
 
     def __post_init__(self) -> None:
+        if not self.key.startswith("controller."):
+            raise ConfigError(
+                f"--param {self.key}: expected a controller.* key (the result is a controller "
+                "preset; set other conditions of the training flights with --scenario)"
+            )
         if not (math.isfinite(self.low) and math.isfinite(self.high) and self.low < self.high):
             raise ConfigError(f"--param {self.key}={self.low}:{self.high}: expected LOW < HIGH")
 
@@ -156,26 +163,18 @@ class Tuner:
         return max(self.evaluations, key=lambda e: e.score)
 
 
-def write_result(path: Path, base_preset: str, best: Evaluation, note: str) -> None:
-    """The tuned preset, as a scenario file: the base preset and the tuned [controller] keys."""
-    lines = [
-        f"# Tuned by `sim3d tune`: {note}",
-        f"# Training success {best.reached}/{best.missions}, median min clearance "
-        f"{best.median_clearance_m:.1f} m (training cities only; evaluate with sim3d sweep).",
-        f'controller_preset = "{base_preset}"',
+def write_result(
+    path: Path, name: str, base_preset: str, best: Evaluation, command: str, note: str
+) -> None:
+    """The tuned preset file `name`: the base preset and the tuned [controller] keys."""
+    notes = [
+        f"Tuned by `{command}`",
+        f"({note}). Training success {best.reached}/{best.missions}, median min clearance "
+        f"{best.median_clearance_m:.1f} m: training cities only; evaluate with sim3d sweep.",
     ]
-    tables: dict[str, list[str]] = {}
-    top: list[str] = []
-    for key, value in best.values.items():
-        head, _, rest = key.rpartition(".")
-        if head:
-            tables.setdefault(head, []).append(f"{rest} = {value!r}")
-        else:
-            top.append(f"{rest} = {value!r}")
-    lines += top
-    for head, items in tables.items():
-        lines += ["", f"[{head}]", *items]
-    write_text_atomic(path, "\n".join(lines) + "\n")
+    description = f"{base_preset} with {', '.join(best.values)} tuned by sim3d tune"
+    values = {key.removeprefix("controller."): value for key, value in best.values.items()}
+    write_preset_file(path, name, base_preset, description, values, notes)
 
 
 def write_log(path: Path, evaluations: list[Evaluation]) -> None:

@@ -4,8 +4,9 @@
         --param controller.avoidance_pid.kp=0.01:0.1 --param controller.rate_horizon_m=10:60 \\
         --out tuned_grid_a.toml
 
-The result is a scenario file (`sim3d fly --scenario tuned_grid_a.toml`); beside it,
-`<name>.log.csv` lists every candidate flown.
+The result is a controller preset file named after it (`sim3d fly --controller_preset
+tuned_grid_a.toml`; copied into controllers/presets/ it is the preset `tuned_grid_a`); beside
+it, `<name>.log.csv` lists every candidate flown.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import sys
 from pathlib import Path
 
 from sim3d.atomic import check_writable
+from sim3d.errors import ConfigError
 from sim3d.scenario import Scenario, load_scenario, override
 from sim3d.sweep import MissionDraw
 
@@ -25,18 +27,20 @@ def add_parser(subparsers) -> None:
         help="search a controller's parameters over training cities (differential evolution)",
         description="Score each candidate by the success rate over the same training "
         "missions (cities from a training seed that evaluation sweeps never use), search with "
-        "scipy's differential evolution, and write the best as a scenario file.",
+        "scipy's differential evolution, and write the best as a named controller preset file.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     p.add_argument("--city", default="grid_a", help="training city family (preset or spec)")
     p.add_argument("--scenario", type=Path, help="base scenario file (.toml)")
-    p.add_argument("--controller_preset", default="robust", help="the variant to tune")
+    p.add_argument(
+        "--controller_preset", default="robust", help="the variant to tune (a built-in preset)"
+    )
     p.add_argument(
         "--param",
         action="append",
         required=True,
         metavar="KEY=LOW:HIGH[:int]",
-        help="a scenario key to tune and its bounds (repeatable)",
+        help="a controller.* key to tune and its bounds (repeatable)",
     )
     p.add_argument("--train-runs", type=int, default=24, help="training missions per candidate")
     p.add_argument("--budget", type=int, default=30, help="about this many candidates")
@@ -45,15 +49,33 @@ def add_parser(subparsers) -> None:
     p.add_argument(
         "--distance-m", type=float, default=MissionDraw().distance_m, help="start to goal"
     )
-    p.add_argument("--out", type=Path, required=True, metavar="FILE.toml", help="the result")
+    p.add_argument(
+        "--out", type=Path, required=True, metavar="FILE.toml", help="the preset file written"
+    )
+    p.add_argument("--name", help="the preset's name (default: the file name without .toml)")
     p.add_argument("--force", action="store_true", help="overwrite --out")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
+    from sim3d.controllers.config import PRESETS
+    from sim3d.errors import UnknownNameError
     from sim3d.sweep_exec import open_executor
     from sim3d.tune import Tuner, parse_tuned_param, write_log, write_result
 
+    if args.controller_preset not in PRESETS:
+        raise UnknownNameError(
+            f"--controller_preset {args.controller_preset!r}: tune starts from a built-in "
+            "preset; expected one of " + ", ".join(sorted(PRESETS))
+        )
+    if args.out.suffix != ".toml":
+        raise ConfigError(f"--out {args.out}: expected a .toml file name")
+    name = args.name or args.out.stem
+    if not name.isidentifier() or name in PRESETS:
+        raise ConfigError(
+            f"--name {name!r}: expected a new preset name of letters, digits and _ "
+            "(not a built-in one)"
+        )
     check_writable(args.out, args.force, "--out")
     log_path = args.out.with_suffix(".log.csv")
     check_writable(log_path, args.force, "tuning log")
@@ -85,11 +107,13 @@ def run(args: argparse.Namespace) -> int:
         f"{args.controller_preset} on {args.city}, {len(tuner.evaluations)} candidates x "
         f"{args.train_runs} training missions"
     )
-    write_result(args.out, args.controller_preset, best, note)
+    command = "sim3d tune " + " ".join(sys.argv[2:]) if sys.argv[1:2] == ["tune"] else "sim3d tune"
+    write_result(args.out, name, args.controller_preset, best, command, note)
     write_log(log_path, tuner.evaluations)
     print(
         f"best: {best.reached}/{best.missions} training missions reached with "
         + ", ".join(f"{k}={v:g}" for k, v in best.values.items())
-        + f"\nwrote {args.out} (fly it: sim3d fly --scenario {args.out}) and {log_path}"
+        + f"\nwrote preset {name}: {args.out} (fly it: sim3d fly --controller_preset "
+        f"{args.out}) and {log_path}"
     )
     return 0

@@ -18,6 +18,7 @@ from sim3d.scenario import (
     load_scenario,
     override,
     resolve_mission,
+    sensor_config_for,
 )
 
 
@@ -30,8 +31,8 @@ def _write(tmp_path, text: str):
 def test_defaults_are_the_readme_flight():
     s = Scenario()
     assert s.city == "grid_a"
-    assert s.controller == preset("robust")
-    assert s.controller_preset is None  # the city's suggestion, else robust
+    assert s.controller == preset("robust_3d")
+    assert s.controller_preset is None  # the city's suggestion, else robust_3d
     assert s.rates.fdm_steps_per_tick == 4
     assert s.sensor.alpha_deg == 40.0
 
@@ -72,6 +73,7 @@ fdm_hz = 100.0
         ("[sensor]\nalpha_deg = -5.0", r"sensor\.alpha_deg = -5\.0: expected in \(0, 180\)"),
         ("[rates]\ncontrol_hz = 70.0", r"control_hz = 70\.0: expected a divisor of fdm_hz"),
         ("[controller]\nalpha_deg = 30.0", r"set sensor\.alpha_deg instead"),
+        ("[sensor]\ndepression_deg = 20.0", r"set controller\.depression_deg instead"),
         ("[controller]\nd_safe_m = 0.0", r"d_safe_m = 0\.0"),
         ("[mission]\naltitude_m = -10.0", r"mission\.altitude_m = -10\.0: expected a number > 0"),
         ("seed = -1", r"seed = -1: expected an integer >= 0"),
@@ -112,6 +114,7 @@ def test_every_leaf_has_a_cli_option_with_its_default():
     # Quantities owned elsewhere are not offered twice.
     assert "controller.alpha_deg" not in keys
     assert "controller.airspeed_cmd_mps" not in keys
+    assert "sensor.depression_deg" not in keys and "controller.depression_deg" in keys
     defaults = dict((k, v) for k, v, _ in leaf_options())
     assert defaults["controller.avoidance_pid.kp"] == preset("robust").avoidance_pid.kp
 
@@ -146,6 +149,17 @@ def test_controller_takes_alpha_from_the_sensor_and_speed_from_the_mission():
     m = resolve_mission(s.mission, city)
     g = guidance_config_for(s, m, city)
     assert (g.alpha_deg, g.airspeed_cmd_mps) == (53.0, 13.0)
+
+
+def test_sensor_is_mounted_at_the_depression_the_controller_asks_for():
+    city = generate_city(load_preset("grid_a"))
+    paper = override(Scenario(), "controller_preset", "paper", "t")
+    s = override(paper, "controller.depression_deg", 12.0, "t")
+    assert sensor_config_for(s, city).depression_deg == 12.0
+    assert sensor_config_for(paper, city).depression_deg == 0.0
+    assert sensor_config_for(Scenario(), city).depression_deg == preset("robust_3d").depression_deg
+    with pytest.raises(ConfigError, match=r"--x: sensor\.depression_deg: set controller\."):
+        override(Scenario(), "sensor.depression_deg", 5.0, "--x")
 
 
 def test_a_city_can_name_the_preset_its_mission_was_designed_for():

@@ -6,8 +6,9 @@ from concurrent.futures import ThreadPoolExecutor
 
 import pytest
 
+from sim3d.controller_presets import resolve_controller_preset
 from sim3d.errors import ConfigError
-from sim3d.scenario import Scenario, load_scenario, override
+from sim3d.scenario import Scenario, override
 from sim3d.sweep import MissionDraw, mission_seed
 from sim3d.tune import TRAIN_ROOT_SEED, Evaluation, Tuner, parse_tuned_param, write_result
 
@@ -15,8 +16,10 @@ from sim3d.tune import TRAIN_ROOT_SEED, Evaluation, Tuner, parse_tuned_param, wr
 def test_param_parsing_and_errors():
     p = parse_tuned_param("controller.avoidance_pid.kp=0.01:0.1")
     assert (p.key, p.low, p.high, p.integer) == ("controller.avoidance_pid.kp", 0.01, 0.1, False)
-    assert parse_tuned_param("sensor.divergence_rays=1:9:int").integer
-    for bad in ("kp", "kp=1", "kp=a:b", "kp=2:1", "kp=1:2:float"):
+    assert parse_tuned_param("controller.filter.confirm_pulses=1:9:int").integer
+    with pytest.raises(ConfigError, match=r"--param sensor\.divergence_rays: expected a contr"):
+        parse_tuned_param("sensor.divergence_rays=1:9:int")
+    for bad in ("kp", "kp=1", "kp=a:b", "controller.kp=2:1", "kp=1:2:float"):
         with pytest.raises(ConfigError, match="--param"):
             parse_tuned_param(bad)
 
@@ -55,13 +58,16 @@ def test_search_scores_candidates_on_the_same_missions_and_keeps_the_best():
     assert 0.02 <= best.values["controller.avoidance_pid.kp"] <= 0.06
 
 
-def test_result_file_is_a_scenario_with_the_tuned_keys(tmp_path):
+def test_result_is_a_named_preset_file_with_the_tuned_keys(tmp_path):
     best = Evaluation({"controller.avoidance_pid.kp": 0.05, "controller.rate_horizon_m": 25.0},
                       missions=10, reached=9, median_clearance_m=7.5)  # fmt: skip
     path = tmp_path / "tuned.toml"
-    write_result(path, "robust", best, "test")
-    s = load_scenario(path)
-    assert s.controller_preset == "robust"
-    assert s.controller.avoidance_pid.kp == 0.05
-    assert s.controller.rate_horizon_m == 25.0
-    assert s.controller.logic_policy == "commit"  # the rest is the base preset's
+    write_result(path, "tuned", "robust", best, "sim3d tune --test", "test")
+    text = path.read_text()
+    assert 'name = "tuned"' in text and 'base = "robust"' in text and "9/10" in text
+    g = resolve_controller_preset(str(path))
+    assert g.avoidance_pid.kp == 0.05
+    assert g.rate_horizon_m == 25.0
+    assert g.logic_policy == "commit"  # the rest is the base preset's
+    s = override(Scenario(), "controller_preset", str(path), "--controller_preset")
+    assert s.controller == g

@@ -174,7 +174,9 @@ def test_turbulence_moves_the_beams_with_the_aircraft(open_city):
     assert angle.max() > 2.0  # the buffeted beams point elsewhere
     # ... because they are posed from the buffeted state: each tick's last pulse is at the
     # tick's time, so its beams are the state's attitude applied to the body-frame beams.
-    beams_body = np.array([[math.cos(math.radians(20)), s * math.sin(math.radians(20)), 0.0]
+    dep = math.radians(_scenario().controller.depression_deg)  # the default's tilted beams
+    beams_body = np.array([[math.cos(math.radians(20)) * math.cos(dep),
+                            s * math.sin(math.radians(20)) * math.cos(dep), math.sin(dep)]
                            for s in (-1.0, 1.0)])  # fmt: skip
     rpy = np.array([st.rpy_rad for st in rough.states])
     expected = np.einsum("kij,bj->kbi", body_to_ned_matrices(rpy), beams_body)

@@ -30,11 +30,16 @@ def study_main(name: str, sweep_args: list[str], default_runs: int, doc: str) ->
     p.add_argument("--out", type=Path, default=Path("sweeps") / name, help="sweep folder")
     p.add_argument("--runs", type=int, default=default_runs, help="unseen cities per setting")
     p.add_argument("--workers", type=int, default=2)
+    p.add_argument(
+        "--seed", type=int, help="root seed of the unseen cities (default: the sweep's, 0)"
+    )
     p.add_argument("--no-figures", action="store_true", help="do not copy plots into docs/")
     args = p.parse_args()
     _LAST_OUT.append(args.out)
     argv = ["sweep", *sweep_args, "--runs", str(args.runs), "--workers", str(args.workers)]
     argv += ["--out", str(args.out), "--resume"]
+    if args.seed is not None:
+        argv += ["--seed", str(args.seed)]
     print("sim3d " + " ".join(argv), flush=True)
     code = sim3d_main(argv)
     if code == 0 and not args.no_figures:

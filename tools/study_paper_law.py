@@ -1,10 +1,10 @@
 """Study: success of the paper's law over unseen cities of the grid_a family.
 
 The controller presets "paper" (Kownacki's parameters), "jsbsim_tuned" (the paper's law with
-gains tuned for JSBSim) and "robust" (the default, with the guidance variants of
-docs/controllers.md), over the same --runs unseen grid_a cities (random free start/goal
-600 +- 50 m apart, initial heading toward the goal). Presets that are equal are flown once
-(the rows would be identical), and the script says so.
+gains tuned for JSBSim), "robust" (the 2D variants of docs/variants.md) and "robust_3d" (the
+default: robust with tilted beams and a 40 degree bank), over the same --runs unseen grid_a
+cities (random free start/goal 600 +- 50 m apart, initial heading toward the goal). Presets
+that are equal are flown once (the rows would be identical), and the script says so.
 
     python tools/study_paper_law.py --runs 200 --out sweeps/paper_law
 """
@@ -16,7 +16,7 @@ from study_common import study_main
 
 from sim3d.controllers.config import preset
 
-PRESETS = ("paper", "jsbsim_tuned", "robust")
+PRESETS = ("paper", "jsbsim_tuned", "robust", "robust_3d")
 
 if __name__ == "__main__":
     names = PRESETS

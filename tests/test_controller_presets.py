@@ -1,0 +1,79 @@
+"""Controller presets: built-in names, shipped preset files, preset files on disk, errors."""
+
+from __future__ import annotations
+
+import pytest
+
+from sim3d.controller_presets import (
+    file_preset_names,
+    preset_names,
+    resolve_controller_preset,
+    write_preset_file,
+)
+from sim3d.controllers.config import PRESETS
+from sim3d.errors import ConfigError, UnknownNameError
+
+
+def _write(tmp_path, text: str):
+    path = tmp_path / "mine.toml"
+    path.write_text(text)
+    return str(path)
+
+
+def test_builtin_and_shipped_names_resolve():
+    assert set(PRESETS) <= set(preset_names())
+    for name in preset_names():
+        assert resolve_controller_preset(name) is not None
+    assert resolve_controller_preset("paper") is PRESETS["paper"]
+
+
+def test_shipped_files_name_themselves_and_differ_from_their_base():
+    for name in file_preset_names():
+        config = resolve_controller_preset(name)
+        assert config not in PRESETS.values(), f"{name} is a copy of a built-in preset"
+
+
+def test_a_preset_file_sets_keys_on_its_base(tmp_path):
+    path = _write(
+        tmp_path,
+        'name = "mine"\nbase = "robust"\ndescription = "t"\n'
+        "[controller]\nbank_limit_rad = 0.6\navoidance_pid.kp = 0.05\n",
+    )
+    config = resolve_controller_preset(path)
+    assert config.bank_limit_rad == 0.6 and config.avoidance_pid.kp == 0.05
+    assert config.logic_policy == PRESETS["robust"].logic_policy
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ('name = "m"\nbase = "best"\n', r"base = 'best': expected a built-in preset"),
+        ('base = "robust"\n', r"name = None: expected the preset's name"),
+        ('name = "m"\nbase = "robust"\ncolour = 1\n', r"colour: unknown key"),
+        ('name = "m"\nbase = "robust"\n[controller]\nkpp = 1\n', r"controller\.kpp"),
+        ('name = "m"\nbase = "robust"\n[controller]\nalpha_deg = 30\n', r"set sensor\.alpha"),
+        ('name = "m"\nbase = "robust"\n[controller]\nbank_limit_rad = 9\n', r"bank_limit_rad"),
+        ("name = ", r"malformed TOML"),
+    ],
+)
+def test_bad_preset_files_get_one_line_errors(tmp_path, text, match):
+    with pytest.raises(ConfigError, match=match):
+        resolve_controller_preset(_write(tmp_path, text))
+
+
+def test_unknown_names_and_missing_files_list_the_fix(tmp_path):
+    with pytest.raises(UnknownNameError, match=r"'fastest' is not registered; expected one of"):
+        resolve_controller_preset("fastest")
+    with pytest.raises(UnknownNameError, match=r"cannot read the preset file"):
+        resolve_controller_preset(str(tmp_path / "missing.toml"))
+
+
+def test_write_then_read_round_trips_and_refuses_a_bad_file(tmp_path):
+    path = tmp_path / "t.toml"
+    values = {"bank_limit_rad": 0.65, "filter.confirm_pulses": 6, "filtering_enabled": True}
+    write_preset_file(path, "t", "robust", 'say "hi"', values, ["a note"])
+    config = resolve_controller_preset(str(path))
+    assert (config.bank_limit_rad, config.filter.confirm_pulses) == (0.65, 6)
+    with pytest.raises(ConfigError, match="bank_limit_rad"):
+        write_preset_file(tmp_path / "bad.toml", "b", "robust", "", {"bank_limit_rad": 9.0}, [])
+    assert not (tmp_path / "bad.toml").exists()  # never written when it would not load
