@@ -2,6 +2,8 @@
 
     python tools/study_report.py sweeps/paper_law sweeps/ablations sweeps/alpha sweeps/d_safe
 
+    python tools/study_report.py --compare DIR:SETTING DIR:SETTING ...   # across sweeps
+
 One table per sweep folder: setting, N, success rate with its Wilson 95% interval, outcome
 counts, clearance percentiles (5/50/95, m) and median path over straight line (missions that
 arrived). Also, for paired settings, how many runs flip outcome against the first setting,
@@ -16,6 +18,7 @@ import math
 import sys
 from pathlib import Path
 
+from sim3d.sweep_stats import wilson_interval
 from sim3d.sweep_table import read_results
 
 
@@ -63,6 +66,41 @@ def flips(folder: Path) -> list[str]:
     return [*out, ""]
 
 
+def compare(specs: list[str]) -> str:
+    """One table of settings from several sweeps (same city and root seed), on the runs that
+    every one of them flew, each paired against the first; a finished sweep is not needed."""
+    picked = []
+    for spec in specs:
+        folder, _, setting = spec.partition(":")
+        rows = read_results(Path(folder) / "results.csv")
+        runs = {r["run"]: r["outcome"] for r in rows if r["setting"] == setting}
+        if not runs:
+            sys.exit(f"--compare {spec}: no rows of setting {setting!r} in {folder}")
+        picked.append((f"{Path(folder).name}: {setting}", runs))
+    common = sorted(set.intersection(*(set(runs) for _, runs in picked)))
+    lines = [
+        f"Runs flown by every setting: {len(common)} (run {common[0]} to {common[-1]})",
+        "",
+        "| setting | success | 95% CI | outcomes | vs first: gained / lost (p) |",
+        "| --- | ---: | --- | --- | --- |",
+    ]
+    ref = picked[0][1]
+    for i, (name, runs) in enumerate(picked):
+        outcomes = [runs[r] for r in common]
+        reached = outcomes.count("reached")
+        lo, hi = wilson_interval(reached, len(common))
+        counts = ", ".join(f"{k} {outcomes.count(k)}" for k in sorted(set(outcomes)))
+        paired = "-"
+        if i:
+            gained = sum(runs[r] == "reached" and ref[r] != "reached" for r in common)
+            lost = sum(ref[r] == "reached" and runs[r] != "reached" for r in common)
+            paired = f"+{gained} / -{lost} (p = {sign_test_p(gained, lost):.3f})"
+        lines.append(
+            f"| {name} | {reached / len(common):.1%} | {lo:.1%} - {hi:.1%} | {counts} | {paired} |"
+        )
+    return "\n".join(lines)
+
+
 def sign_test_p(gained: int, lost: int) -> float:
     """Two-sided exact sign test on the discordant pairs (McNemar's exact test)."""
     n = gained + lost
@@ -87,6 +125,9 @@ if __name__ == "__main__":
         k = args.index("--write")
         target = Path(args[k + 1])
         del args[k : k + 2]
+    if args[:1] == ["--compare"]:
+        print(compare(args[1:]))
+        sys.exit(0)
     tables = "\n\n".join(table(Path(arg)) for arg in args)
     if target is None:
         print(tables)
