@@ -1,0 +1,87 @@
+"""The failure gallery (issue 10): a sweep setting's failure modes, and one typical case flown.
+
+    python tools/failure_gallery.py sweeps/variants_grid_a_3d controller_preset=robust_3d \\
+        --name failure_robust_3d
+
+Failures (every outcome but "reached") are grouped into modes by outcome, what was hit, and
+when: early (the first 30 s, before the first intersection is behind) or later. The typical
+case of the most common mode is the one whose end time is that mode's median; it is flown
+again with `sim3d fly` (the same city, start, goal and keys, so the same flight) to a top-down
+plot and a Rerun recording in docs/figures/NAME.png and NAME.rrd. Printed: the modes as a
+markdown list, the logic modes engaged before the end, and the command that flew the case.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import shlex
+import statistics
+import sys
+from collections import Counter
+from pathlib import Path
+
+from sim3d.cli import main as sim3d_main
+from sim3d.sweep_table import read_results
+
+ROOT = Path(__file__).resolve().parents[1]
+EARLY_S = 30.0
+
+
+def mode_of(row: dict) -> str:
+    """A failure's mode: outcome, what it hit (collisions), early or later."""
+    when = "early" if row["time_s"] < EARLY_S else "later"
+    if row["outcome"] == "collision":
+        return f"collision with a {row['collided_with']}, {when}"
+    return f"{row['outcome']}, {when}"
+
+
+def fly_command(row: dict, setting: str, fixed: list, figure: Path, record: Path) -> list[str]:
+    """`sim3d fly` arguments that fly sweep row `row` again."""
+    keys = [(k, v) for k, v in fixed]
+    keys += [tuple(kv.split("=", 1)) for kv in setting.split(";") if kv != "baseline"]
+    argv = ["fly", "--city", row["city"], "--seed", str(row["seed"])]
+    for key, value in keys:
+        argv += [f"--{key}", str(value)]
+    argv += ["--mission.start_north_m", repr(row["start_north_m"])]
+    argv += ["--mission.start_east_m", repr(row["start_east_m"])]
+    argv += ["--mission.heading_deg", repr(row["heading_deg"])]
+    argv += ["--mission.altitude_m", repr(row["altitude_m"])]
+    argv += ["--mission.waypoints", f"[[{row['goal_north_m']!r}, {row['goal_east_m']!r}]]"]
+    return [*argv, "--plot", str(figure), "--record", str(record), "--force"]
+
+
+def main() -> int:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    p.add_argument("sweep", type=Path, help="a sweep folder (results.csv, sweep.json)")
+    p.add_argument("setting", help="the setting, as in results.csv (e.g. controller_preset=paper)")
+    p.add_argument("--name", required=True, help="figure name in docs/figures (no suffix)")
+    p.add_argument("--figures", type=Path, default=ROOT / "docs" / "figures")
+    args = p.parse_args()
+    rows = [r for r in read_results(args.sweep / "results.csv") if r["setting"] == args.setting]
+    if not rows:
+        sys.exit(f"{args.setting}: no such setting in {args.sweep / 'results.csv'}")
+    failures = [r for r in rows if r["outcome"] != "reached"]
+    print(f"**{args.setting}** ({args.sweep.name}): {len(failures)} failures of {len(rows)}")
+    if not failures:
+        return 0
+    modes = Counter(mode_of(r) for r in failures)
+    for mode, n in modes.most_common():
+        times = [r["time_s"] for r in failures if mode_of(r) == mode]
+        print(f"- {mode}: {n} (median end {statistics.median(times):.0f} s)")
+    top = modes.most_common(1)[0][0]
+    cases = sorted((r for r in failures if mode_of(r) == top), key=lambda r: r["time_s"])
+    case = cases[(len(cases) - 1) // 2]
+    engaged = {k: v for k, v in json.loads(case["mode_time_s"]).items() if v > 0}
+    print(f"typical case: run {case['run']}, {case['outcome']} after {case['time_s']:.0f} s; "
+          f"logic modes (s): {json.dumps(engaged)}")  # fmt: skip
+    fixed = json.loads((args.sweep / "sweep.json").read_text())["fixed"]
+    figure, record = args.figures / f"{args.name}.png", args.figures / f"{args.name}.rrd"
+    argv = fly_command(case, args.setting, fixed, figure, record)
+    print("```bash\nsim3d " + shlex.join(argv) + "\n```", flush=True)
+    code = sim3d_main(argv)
+    return 0 if code == {"collision": 2, "ground": 3, "timeout": 4}.get(case["outcome"]) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
