@@ -1,0 +1,58 @@
+"""tools/study_report.py --compare and tools/failure_gallery.py, on committed sweep rows."""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import sys
+from pathlib import Path
+
+import pytest
+
+from sim3d.cli import main as sim3d_main
+from sim3d.sweep_table import read_results
+
+ROOT = Path(__file__).resolve().parents[1]
+PRESETS_SWEEP = ROOT / "docs" / "data" / "variants" / "variants_grid_a_presets"
+
+
+def _tool(name: str):
+    sys.path.insert(0, str(ROOT / "tools"))
+    spec = importlib.util.spec_from_file_location(name, ROOT / "tools" / f"{name}.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _write_rows(folder: Path, rows: list[tuple[str, int, str]]) -> None:
+    folder.mkdir()
+    lines = ["setting,run,outcome"] + [f"{s},{r},{o}" for s, r, o in rows]
+    (folder / "results.csv").write_text("\n".join(lines) + "\n")
+
+
+def test_compare_pairs_settings_of_two_sweeps_on_their_common_runs(tmp_path):
+    report = _tool("study_report")
+    _write_rows(tmp_path / "a", [("x", 0, "reached"), ("x", 1, "collision"), ("x", 2, "reached")])
+    _write_rows(tmp_path / "b", [("y", 0, "reached"), ("y", 1, "reached")])  # run 2 not flown
+    text = report.compare([f"{tmp_path / 'a'}:x", f"{tmp_path / 'b'}:y"])
+    assert "Runs flown by every setting: 2 (run 0 to 1)" in text
+    assert "| a: x | 50.0% |" in text
+    assert "| b: y | 100.0% |" in text and "+1 / -0" in text
+
+
+@pytest.mark.skipif(not PRESETS_SWEEP.exists(), reason="needs the committed sweep rows")
+def test_gallery_flies_a_sweep_row_again_to_the_same_end(tmp_path):
+    gallery = _tool("failure_gallery")
+    rows = read_results(PRESETS_SWEEP / "results.csv")
+    row = next(r for r in rows if r["setting"] == "controller_preset=robust" and r["run"] == 73)
+    assert gallery.mode_of(row) == "collision with a building, early"
+    figure, record = tmp_path / "f.png", tmp_path / "f.rrd"
+    argv = gallery.fly_command(row, row["setting"], [], figure, record)
+    summary = tmp_path / "s.json"
+    argv = [a for a in argv if a != "--force"]
+    i = argv.index("--record")
+    argv[i : i + 2] = ["--no-record", "--summary", str(summary)]
+    assert sim3d_main(argv) == 2  # the collision exit code, as in the sweep
+    flown = json.loads(summary.read_text())
+    assert flown["time_s"] == pytest.approx(row["time_s"], abs=0.03)
+    assert figure.stat().st_size > 10_000
