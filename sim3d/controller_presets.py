@@ -79,7 +79,7 @@ def resolve_controller_preset(name_or_path: str) -> GuidanceConfig:
             data_text = path.read_text(encoding="utf-8")
         except OSError as e:
             raise UnknownNameError(
-                f"controller_preset {text!r}: cannot read the preset file ({e.strerror}); "
+                f"preset file {text!r}: cannot read it ({e.strerror}); "
                 "give a preset name or the path of a preset .toml"
             ) from None
         return _from_text(data_text, str(path), expected_name=None)

@@ -159,12 +159,13 @@ def with_controller_preset(scenario: Scenario, name: Any, source: str) -> Scenar
 
 
 def _controller_from(name: str, overrides, source: str) -> GuidanceConfig:
+    where = source if source.endswith("controller_preset") else f"{source}: controller_preset"
     try:
         config = controller_preset(name)
     except UnknownNameError as e:
-        raise UnknownNameError(f"{source}: controller_preset: {e}") from None
+        raise UnknownNameError(f"{where}: {e}") from None
     except ConfigError as e:
-        raise ConfigError(f"{source}: controller_preset: {e}") from None
+        raise ConfigError(f"{where}: {e}") from None
     return apply_keys(config, list(overrides), source)
 
 

@@ -1,6 +1,6 @@
 """`sim3d tune`: tune a guidance variant's parameters over training cities (sim3d.tune).
 
-    sim3d tune --city grid_a --controller_preset robust --train-runs 24 --budget 30 \\
+    sim3d tune --city grid_a --controller_preset robust_3d --train-runs 24 --budget 30 \\
         --param controller.avoidance_pid.kp=0.01:0.1 --param controller.rate_horizon_m=10:60 \\
         --out tuned_grid_a.toml
 
@@ -17,7 +17,7 @@ from pathlib import Path
 
 from sim3d.atomic import check_writable
 from sim3d.errors import ConfigError
-from sim3d.scenario import Scenario, load_scenario, override
+from sim3d.scenario import DEFAULT_CONTROLLER_PRESET, Scenario, load_scenario, override
 from sim3d.sweep import MissionDraw
 
 
@@ -33,7 +33,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--city", default="grid_a", help="training city family (preset or spec)")
     p.add_argument("--scenario", type=Path, help="base scenario file (.toml)")
     p.add_argument(
-        "--controller_preset", default="robust", help="the variant to tune (a built-in preset)"
+        "--controller_preset",
+        default=DEFAULT_CONTROLLER_PRESET,
+        help="the variant to tune (a built-in preset)",
     )
     p.add_argument(
         "--param",

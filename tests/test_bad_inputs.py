@@ -27,6 +27,7 @@ _FILES: dict[str, bytes] = {
     "gust_no_start.toml": b"[[wind.gusts]]\neast_mps = 3.0\n",
     "turbulent_kinematic.toml": b'[aircraft]\nfdm = "kinematic"\n[wind]\nturbulence = "light"\n',
     "bad_preset.toml": b'controller_preset = "fastest"\n',
+    "preset_file_bad_base.toml": b'name = "mine"\nbase = "fastest"\n',
     "city_negative_block.toml": b'name = "neg"\n[grid]\nblock_m = -80.0\n',
     "city_absurd_size.toml": b'name = "huge"\n[grid]\nblocks_east = 100000\n',
     "city_unknown_key.toml": b'name = "typo"\n[grid]\nblocks_est = 6\n',
@@ -57,6 +58,14 @@ CASES = [
     ("unknown-city", [*_FLY, "--city", "atlantis"], UNKNOWN, "city 'atlantis': no such preset"),
     ("unknown-aircraft", [*_FLY, "--aircraft.name", "cessna"], UNKNOWN, "aircraft 'cessna'"),
     ("unknown-controller", [*_FLY, "--controller_preset", "fastest"], UNKNOWN, "'fastest'"),
+    ("missing-preset-file", [*_FLY, "--controller_preset", "no.toml"], UNKNOWN, "cannot read it"),
+    (
+        "preset-file-bad-base",
+        [*_FLY, "--controller_preset", "preset_file_bad_base.toml"],
+        CONFIG,
+        "base = 'fastest': expected a built-in preset",
+    ),
+    ("sensor-tilt-elsewhere", [*_FLY, "--controller.depression_deg", "60"], CONFIG, "(-45, 45)"),
     (
         "start-in-building",
         [*_FLY, "--mission.start_north_m", "115.9", "--mission.start_east_m", "355.5"],

@@ -64,7 +64,7 @@ def test_bad_preset_files_get_one_line_errors(tmp_path, text, match):
 def test_unknown_names_and_missing_files_list_the_fix(tmp_path):
     with pytest.raises(UnknownNameError, match=r"'fastest' is not registered; expected one of"):
         resolve_controller_preset("fastest")
-    with pytest.raises(UnknownNameError, match=r"cannot read the preset file"):
+    with pytest.raises(UnknownNameError, match=r"preset file .*missing.toml.: cannot read it"):
         resolve_controller_preset(str(tmp_path / "missing.toml"))
 
 
