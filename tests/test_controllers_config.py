@@ -30,6 +30,19 @@ def test_paper_preset_has_the_papers_values():
     assert preset("paper") is PAPER and preset("jsbsim_tuned") is JSBSIM_TUNED
 
 
+def test_robust_3d_is_robust_with_tilted_beams_a_steeper_bank_and_no_return_delay():
+    robust, robust_3d = preset("robust"), preset("robust_3d")
+    changed = {
+        f.name
+        for f in dataclasses.fields(GuidanceConfig)
+        if getattr(robust, f.name) != getattr(robust_3d, f.name)
+    }
+    assert changed == {"depression_deg", "bank_limit_rad", "return_delay_s"}
+    assert robust_3d.depression_deg == 25.0 and robust.depression_deg == 0.0
+    assert robust_3d.bank_limit_rad == pytest.approx(math.radians(40.0))
+    assert robust_3d.return_delay_s == 0.0
+
+
 def test_unknown_preset_lists_the_names():
     with pytest.raises(UnknownPresetError, match="jsbsim_tuned, paper") as e:
         preset("fast")
