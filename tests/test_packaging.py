@@ -29,6 +29,7 @@ _PROBE = textwrap.dedent(
     import sim3d, sim3d.aircraft, sim3d.cities, sim3d.controllers
     from sim3d.cities.generate import generate_city
     from sim3d.cities.registry import load_preset, preset_names
+    from sim3d.controller_presets import preset_names as controller_preset_names
     from sim3d.fdm import FlightStart, JSBSimFDM, aircraft_root, available_aircraft
 
     fdm = JSBSimFDM("twinstar")
@@ -41,6 +42,7 @@ _PROBE = textwrap.dedent(
         "aircraft_root": str(aircraft_root()),
         "aircraft": available_aircraft(),
         "presets": preset_names(),
+        "controller_presets": controller_preset_names(),
         "altitude_m": fdm.state().altitude_m,
         "start_airspeed_mps": state.airspeed_mps,
         "buildings": len(city.buildings),
@@ -138,6 +140,8 @@ def test_wheel_install_works_from_its_own_site_packages(wheel_venv):
     assert Path(report["aircraft_root"]).resolve().is_relative_to(site_packages)
     assert report["aircraft"] == ["twinstar"]
     assert {"grid_a", "paper_fig9"} <= set(report["presets"])
+    shipped_presets = {p.stem for p in (ROOT / "controllers" / "presets").glob("*.toml")}
+    assert {"robust_3d", *shipped_presets} <= set(report["controller_presets"])
     assert abs(report["altitude_m"] - 50.0) < 2.0  # JSBSim flew, engines and autopilot loaded
     assert abs(report["start_airspeed_mps"] - 10.0) < 0.1
     assert report["buildings"] > 0
@@ -152,7 +156,7 @@ def test_wheel_ships_every_aircraft_and_preset_data_file(wheel_venv):
     }
     in_repo = {
         f"{folder}/{p.relative_to(ROOT / folder).as_posix()}"
-        for folder in ("aircraft", "cities")
+        for folder in ("aircraft", "cities", "controllers")
         for p in (ROOT / folder).rglob("*")
         if p.suffix in (".xml", ".toml")
     }
