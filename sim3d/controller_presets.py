@@ -16,6 +16,8 @@ writes this format, and a tuned result committed there becomes a preset); any ot
 
 from __future__ import annotations
 
+import json
+import math
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
@@ -157,13 +159,9 @@ def _toml(value: Any) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
-        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+        return json.dumps(value)  # a JSON string is a valid TOML basic string
     if isinstance(value, int | float):
-        return repr(value) if value == value and abs(value) != float("inf") else _inf(value)
+        if math.isfinite(value):
+            return repr(value)
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
     raise TypeError(f"cannot write {value!r} as TOML")
-
-
-def _inf(value: float) -> str:
-    if value != value:
-        return "nan"
-    return "inf" if value > 0 else "-inf"

@@ -46,6 +46,10 @@ def test_gallery_flies_a_sweep_row_again_to_the_same_end(tmp_path):
     rows = read_results(PRESETS_SWEEP / "results.csv")
     row = next(r for r in rows if r["setting"] == "controller_preset=robust" and r["run"] == 73)
     assert gallery.mode_of(row) == "collision with a building, early"
+    assert gallery.setting_keys("alpha_deg=30;ablate=no_commit") == [
+        ("sensor.alpha_deg", "30"),
+        ("controller.logic_policy", "nearest"),
+    ]
     figure, record = tmp_path / "f.png", tmp_path / "f.rrd"
     argv = gallery.fly_command(row, row["setting"], [], figure, record)
     summary = tmp_path / "s.json"

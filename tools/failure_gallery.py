@@ -22,6 +22,7 @@ from collections import Counter
 from pathlib import Path
 
 from sim3d.cli import main as sim3d_main
+from sim3d.sweep import ABLATIONS, CITY_PREFIX, resolve_param_name
 from sim3d.sweep_table import read_results
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -36,10 +37,27 @@ def mode_of(row: dict) -> str:
     return f"{row['outcome']}, {when}"
 
 
+def setting_keys(setting: str) -> list[tuple[str, str]]:
+    """A setting id's scenario keys, as the sweep set them: --param names through the sweep's
+    own aliases, and an ablation through its table (sim3d.sweep)."""
+    keys: list[tuple[str, str]] = []
+    for part in setting.split(";"):
+        name, _, value = part.partition("=")
+        if name == "baseline":
+            continue
+        if name == "ablate":
+            keys += [(k, str(v)) for k, v in ABLATIONS[value]]
+            continue
+        key = resolve_param_name(name)
+        if key.startswith(CITY_PREFIX):
+            sys.exit(f"{setting}: {key} changes the city spec, which sim3d fly cannot set")
+        keys.append((key, value))
+    return keys
+
+
 def fly_command(row: dict, setting: str, fixed: list, figure: Path, record: Path) -> list[str]:
     """`sim3d fly` arguments that fly sweep row `row` again."""
-    keys = [(k, v) for k, v in fixed]
-    keys += [tuple(kv.split("=", 1)) for kv in setting.split(";") if kv != "baseline"]
+    keys = [(k, v) for k, v in fixed] + setting_keys(setting)
     argv = ["fly", "--city", row["city"], "--seed", str(row["seed"])]
     for key, value in keys:
         argv += [f"--{key}", str(value)]

@@ -57,8 +57,7 @@ def flips(folder: Path) -> list[str]:
     out = [f"Paired against `{names[0]}` (runs flown in both): gained / lost successes"]
     for name in names[1:]:
         common = [i for i in by[name] if i in ref]
-        gained = sum(by[name][i] and not ref[i] for i in common)
-        lost = sum(ref[i] and not by[name][i] for i in common)
+        gained, lost = gained_lost(ref, by[name], common)
         out.append(
             f"- `{name}`: +{gained} / -{lost} of {len(common)} "
             f"(exact sign test, two-sided p = {sign_test_p(gained, lost):.3f})"
@@ -84,7 +83,7 @@ def compare(specs: list[str]) -> str:
         "| setting | success | 95% CI | outcomes | vs first: gained / lost (p) |",
         "| --- | ---: | --- | --- | --- |",
     ]
-    ref = picked[0][1]
+    reached_ref = reached_of(picked[0][1])
     for i, (name, runs) in enumerate(picked):
         outcomes = [runs[r] for r in common]
         reached = outcomes.count("reached")
@@ -92,13 +91,24 @@ def compare(specs: list[str]) -> str:
         counts = ", ".join(f"{k} {outcomes.count(k)}" for k in sorted(set(outcomes)))
         paired = "-"
         if i:
-            gained = sum(runs[r] == "reached" and ref[r] != "reached" for r in common)
-            lost = sum(ref[r] == "reached" and runs[r] != "reached" for r in common)
+            gained, lost = gained_lost(reached_ref, reached_of(runs), common)
             paired = f"+{gained} / -{lost} (p = {sign_test_p(gained, lost):.3f})"
         lines.append(
             f"| {name} | {reached / len(common):.1%} | {lo:.1%} - {hi:.1%} | {counts} | {paired} |"
         )
     return "\n".join(lines)
+
+
+def reached_of(outcomes: dict) -> dict:
+    """Run -> whether it reached its goal."""
+    return {run: outcome == "reached" for run, outcome in outcomes.items()}
+
+
+def gained_lost(ref: dict, other: dict, runs) -> tuple[int, int]:
+    """Successes `other` has and `ref` lacks, and back, over `runs` (run -> reached)."""
+    gained = sum(other[r] and not ref[r] for r in runs)
+    lost = sum(ref[r] and not other[r] for r in runs)
+    return gained, lost
 
 
 def sign_test_p(gained: int, lost: int) -> float:
