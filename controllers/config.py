@@ -136,7 +136,7 @@ class GuidanceConfig:
     d_safe_m: float = 50.0  # paper: D_safe = 50 m
     rate_weight_s: float = 1.0  # w in PID input E + w dD/dt; the paper adds them, w = 1 s
     rate_deadband_mps: float = 0.0  # closing slower than this is ignored; 0 = the paper
-    bank_limit_rad: float = math.radians(30.0)  # limit of the final roll command
+    bank_limit_deg: float = 30.0  # limit of the final roll command (deg; bank_limit_rad below)
     avoidance_pid: PIDConfig = field(
         default_factory=lambda: PIDConfig(kp=0.02, output_limit=math.radians(30.0))
     )
@@ -169,6 +169,11 @@ class GuidanceConfig:
     # The beam health monitor (controllers/health.py): reports dead and stuck beams, and a
     # stuck beam's readings are withheld; no effect at all on healthy beams.
     health: HealthConfig = field(default_factory=HealthConfig)
+
+    @property
+    def bank_limit_rad(self) -> float:
+        """The bank limit in radians, as the logic, the autopilot and the FDM use it."""
+        return math.radians(self.bank_limit_deg)
 
     @property
     def effective_d_safe_m(self) -> float:
@@ -205,10 +210,10 @@ class GuidanceConfig:
             v = getattr(self, name)
             require(name, v, finite(v) and v >= 0.0, "a finite number >= 0")
         require(
-            "bank_limit_rad",
-            self.bank_limit_rad,
-            finite(self.bank_limit_rad) and 0.0 < self.bank_limit_rad < math.pi / 2,
-            "a number in (0, pi/2) radians",
+            "bank_limit_deg",
+            self.bank_limit_deg,
+            finite(self.bank_limit_deg) and 0.0 < self.bank_limit_deg < 90.0,
+            "a number in (0, 90) degrees",
         )
         require(
             "logic_policy",
@@ -264,7 +269,7 @@ ROBUST_3D = replace(
     # and 30; a 40 deg bank beat 30 and 35 (45 deg overshoots to 55); with the tilted beams
     # the wings-level hold costs missions (0 s beat 1 and 2 s).
     depression_deg=25.0,
-    bank_limit_rad=math.radians(40.0),
+    bank_limit_deg=40.0,
     return_delay_s=0.0,
 )
 """`robust` plus what the third dimension offers (docs/variants.md): both beams pitched 25

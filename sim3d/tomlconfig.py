@@ -24,6 +24,15 @@ from sim3d.errors import ConfigError
 
 T = TypeVar("T")
 
+# Keys that were renamed: a file or --param with the old name is told the new one.
+RENAMED_KEYS = {"bank_limit_rad": "bank_limit_deg, in degrees (0.6981 rad = 40 deg)"}
+
+
+def _unknown_key(where: str, name: str, fields: Any) -> ConfigError:
+    if name in RENAMED_KEYS:
+        return ConfigError(f"{where}{name}: renamed; use {RENAMED_KEYS[name]}")
+    return ConfigError(f"{where}{name}: unknown key; expected one of {', '.join(sorted(fields))}")
+
 
 def finite(value: Any) -> bool:
     """A real, finite number (int or float, not NaN or an infinity)."""
@@ -65,10 +74,7 @@ def from_mapping(cls: type[T], data: Any, source: str = "<config>", key: str = "
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
     unknown = sorted(set(data) - set(fields))
     if unknown:
-        raise ConfigError(
-            f"{where}{'.' if key else ': '}{unknown[0]}: unknown key; "
-            f"expected one of {', '.join(sorted(fields))}"
-        )
+        raise _unknown_key(f"{where}{'.' if key else ': '}", unknown[0], fields)
     required = [
         name
         for name, f in fields.items()
@@ -169,9 +175,7 @@ def _replace_path(obj: Any, parts: list[str], value: Any, source: str, parent: s
     full = f"{parent}{head}"
     fields = {f.name: f for f in dataclasses.fields(obj) if f.init}
     if head not in fields:
-        raise ConfigError(
-            f"{source}: {full}: unknown key; expected one of {', '.join(sorted(fields))}"
-        )
+        raise _unknown_key(f"{source}: {parent}", head, fields)
     current = getattr(obj, head)
     if rest:
         if not dataclasses.is_dataclass(current):

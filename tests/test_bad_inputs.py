@@ -351,6 +351,18 @@ CASES = [
     ),
     ("sweep-no-runs", ["sweep", "--runs", "0", "--out", "sw"], CONFIG, "--runs 0: expected >= 1"),
     (
+        "sweep-too-many-runs",
+        ["sweep", "--runs", "100000000", "--param", "alpha_deg=30,40", "--out", "sw"],
+        CONFIG,
+        "--runs 100000000 x 2 settings = 200,000,000 missions: expected at most 1,000,000",
+    ),
+    (
+        "sweep-renamed-param",
+        ["sweep", "--param", "controller.bank_limit_rad=0.5,0.6", "--out", "sw"],
+        UNKNOWN,
+        "bank_limit_rad was renamed; use bank_limit_deg",
+    ),
+    (
         "sweep-unknown-param",
         ["sweep", "--param", "nosuch=1,2", "--out", "sw"],
         UNKNOWN,

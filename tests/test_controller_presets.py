@@ -37,10 +37,10 @@ def test_a_preset_file_sets_keys_on_its_base(tmp_path):
     path = _write(
         tmp_path,
         'name = "mine"\nbase = "robust"\ndescription = "t"\n'
-        "[controller]\nbank_limit_rad = 0.6\navoidance_pid.kp = 0.05\n",
+        "[controller]\nbank_limit_deg = 34.0\navoidance_pid.kp = 0.05\n",
     )
     config = resolve_controller_preset(path)
-    assert config.bank_limit_rad == 0.6 and config.avoidance_pid.kp == 0.05
+    assert config.bank_limit_deg == 34.0 and config.avoidance_pid.kp == 0.05
     assert config.logic_policy == PRESETS["robust"].logic_policy
 
 
@@ -52,7 +52,9 @@ def test_a_preset_file_sets_keys_on_its_base(tmp_path):
         ('name = "m"\nbase = "robust"\ncolour = 1\n', r"colour: unknown key"),
         ('name = "m"\nbase = "robust"\n[controller]\nkpp = 1\n', r"controller\.kpp"),
         ('name = "m"\nbase = "robust"\n[controller]\nalpha_deg = 30\n', r"set sensor\.alpha"),
-        ('name = "m"\nbase = "robust"\n[controller]\nbank_limit_rad = 9\n', r"bank_limit_rad"),
+        ('name = "m"\nbase = "robust"\n[controller]\nbank_limit_deg = 95\n', r"bank_limit_deg"),
+        # the key's old name, in radians, is told the new one rather than "unknown key"
+        ('name = "m"\nbase = "robust"\n[controller]\nbank_limit_rad = 0.7\n', r"renamed; use bank"),
         ("name = ", r"malformed TOML"),
     ],
 )
@@ -70,10 +72,10 @@ def test_unknown_names_and_missing_files_list_the_fix(tmp_path):
 
 def test_write_then_read_round_trips_and_refuses_a_bad_file(tmp_path):
     path = tmp_path / "t.toml"
-    values = {"bank_limit_rad": 0.65, "filter.confirm_pulses": 6, "filtering_enabled": True}
+    values = {"bank_limit_deg": 37.0, "filter.confirm_pulses": 6, "filtering_enabled": True}
     write_preset_file(path, "t", "robust", 'say "hi"', values, ["a note"])
     config = resolve_controller_preset(str(path))
-    assert (config.bank_limit_rad, config.filter.confirm_pulses) == (0.65, 6)
-    with pytest.raises(ConfigError, match="bank_limit_rad"):
-        write_preset_file(tmp_path / "bad.toml", "b", "robust", "", {"bank_limit_rad": 9.0}, [])
+    assert (config.bank_limit_deg, config.filter.confirm_pulses) == (37.0, 6)
+    with pytest.raises(ConfigError, match="bank_limit_deg"):
+        write_preset_file(tmp_path / "bad.toml", "b", "robust", "", {"bank_limit_deg": 95.0}, [])
     assert not (tmp_path / "bad.toml").exists()  # never written when it would not load

@@ -37,8 +37,9 @@ def test_robust_3d_is_robust_with_tilted_beams_a_steeper_bank_and_no_return_dela
         for f in dataclasses.fields(GuidanceConfig)
         if getattr(robust, f.name) != getattr(robust_3d, f.name)
     }
-    assert changed == {"depression_deg", "bank_limit_rad", "return_delay_s"}
+    assert changed == {"depression_deg", "bank_limit_deg", "return_delay_s"}
     assert robust_3d.depression_deg == 25.0 and robust.depression_deg == 0.0
+    assert robust_3d.bank_limit_deg == 40.0
     assert robust_3d.bank_limit_rad == pytest.approx(math.radians(40.0))
     assert robust_3d.return_delay_s == 0.0
 
@@ -54,7 +55,7 @@ def test_unknown_preset_lists_the_names():
     [
         (GuidanceConfig, "alpha_deg", 180.0),
         (GuidanceConfig, "d_safe_m", 0.0),
-        (GuidanceConfig, "bank_limit_rad", 2.0),
+        (GuidanceConfig, "bank_limit_deg", 90.0),
         (GuidanceConfig, "logic_policy", "fuzzy"),
         (GuidanceConfig, "rate_weight_s", -1.0),
         (FilterConfig, "kind", "median"),

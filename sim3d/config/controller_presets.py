@@ -6,7 +6,7 @@ The built-in presets are code (`sim3d.controllers.config.PRESETS`). A preset fil
     base = "robust_3d"                  # a built-in preset
     description = "..."
     [controller]                        # only the keys that differ from the base
-    bank_limit_rad = 0.71
+    bank_limit_deg = 40.7
     avoidance_pid.kp = 0.05
 
 Files shipped in ``sim3d.controllers/presets/`` are names like the built-ins (`sim3d tune`

@@ -32,7 +32,7 @@ from sim3d.config.scenario import Scenario, override
 from sim3d.errors import ConfigError, UnknownNameError
 from sim3d.studies.provenance import code_identity
 from sim3d.studies.sweep_row import ERROR, PARAM_PREFIX, SweepRow, result_columns
-from sim3d.tomlconfig import parse_override, replace_dotted
+from sim3d.tomlconfig import RENAMED_KEYS, parse_override, replace_dotted
 
 # Friendly parameter names -> scenario keys, or city-spec keys (prefix "city.").
 ALIASES: dict[str, str] = {
@@ -62,7 +62,7 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_return_delay": (("controller.return_delay_s", 0.0),),
     # The robust_3d preset's own additions, one at a time back to robust's values
     "no_depression": (("controller.depression_deg", 0.0),),
-    "bank_30": (("controller.bank_limit_rad", math.radians(30.0)),),
+    "bank_30": (("controller.bank_limit_deg", 30.0),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
@@ -128,6 +128,11 @@ class SweepTask:
     columns: tuple[tuple[str, Any], ...]  # (column, value) to copy into the row: the setting
 
 
+# One sweep's missions (runs x settings): its tasks are built up front, ~1 KB each, and a
+# million missions already take weeks on a workstation.
+MAX_MISSIONS = 1_000_000
+
+
 def mission_seed(root_seed: int, run: int) -> int:
     """Run `run`'s seed: the city's and every stream's (see the module docstring)."""
     ss = np.random.SeedSequence(root_seed, spawn_key=(run,))
@@ -150,6 +155,8 @@ def resolve_param_name(name: str) -> str:
 def _check_key(obj: Any, dotted: str, name: str) -> None:
     for part in dotted.split("."):
         fields = {f.name for f in dataclasses.fields(obj)} if dataclasses.is_dataclass(obj) else ()
+        if part not in fields and part in RENAMED_KEYS:
+            raise UnknownNameError(f"--param {name}: {part} was renamed; use {RENAMED_KEYS[part]}")
         if part not in fields:
             raise UnknownNameError(
                 f"--param {name}: unknown parameter; expected an alias "
@@ -219,6 +226,13 @@ class SweepPlan:
     def __post_init__(self) -> None:
         if self.runs < 1:
             raise ConfigError(f"--runs {self.runs}: expected >= 1")
+        missions = self.runs * len(self.settings)
+        if missions > MAX_MISSIONS:
+            raise ConfigError(
+                f"--runs {self.runs} x {len(self.settings)} setting"
+                f"{'s' if len(self.settings) > 1 else ''} = {missions:,} missions: "
+                f"expected at most {MAX_MISSIONS:,} in one sweep (split it across --seed values)"
+            )
         if self.root_seed < 0:
             raise ConfigError(f"--seed {self.root_seed}: expected an integer >= 0")
 
@@ -243,7 +257,7 @@ class SweepPlan:
         succeed (5000 m in an 800 m city) is a one-line `MissionError` before anything flies."""
         from sim3d.cities.generate import generate_city
 
-        task = self.tasks()[0]
+        task = self.first_task()
         city = generate_city(task.city_spec, task.seed)
         altitude_m = task.scenario.mission.altitude_m
         if altitude_m is None:
@@ -253,14 +267,17 @@ class SweepPlan:
     def tasks(self) -> list[SweepTask]:
         """Every (setting, run) task, run-major so a partial sweep has every setting alike."""
         built = {s.id: self.setting_inputs(s) for s in self.settings}
-        out = []
-        for run in range(self.runs):
-            seed = mission_seed(self.root_seed, run)
-            for s in self.settings:
-                scenario, spec = built[s.id]
-                cols = (("ablation", s.ablation), *((f"p.{n}", v) for n, v in s.values))
-                out.append(SweepTask(s.id, run, seed, scenario, spec, self.draw, cols))
-        return out
+        return [self._task(s, run, *built[s.id]) for run in range(self.runs) for s in self.settings]
+
+    def first_task(self) -> SweepTask:
+        """Run 0 of the first setting, without building the others."""
+        setting = self.settings[0]
+        return self._task(setting, 0, *self.setting_inputs(setting))
+
+    def _task(self, s: Setting, run: int, scenario: Scenario, spec: CitySpec) -> SweepTask:
+        cols = (("ablation", s.ablation), *((f"p.{n}", v) for n, v in s.values))
+        seed = mission_seed(self.root_seed, run)
+        return SweepTask(s.id, run, seed, scenario, spec, self.draw, cols)
 
     def setting_inputs(self, setting: Setting) -> tuple[Scenario, CitySpec]:
         """The setting's scenario and city spec, validated (one-line ConfigError if bad).
