@@ -53,7 +53,6 @@ NOT_REMEASURED = frozenset(
     {
         "variants/variants_irregular_presets",
         "variants/variants_dense_presets",
-        "variants/robust_grid",
     }
 )
 
@@ -193,6 +192,11 @@ def variants() -> str:
     folders = [VARIANTS / name for name in VARIANT_SWEEPS]
     tables = [study_report.table(f) for f in folders if (f / "results.csv").is_file()]
     return "\n\n".join(tables) + "\n\n" + _code_line(*folders)
+
+
+def tuning_map() -> str:
+    folder = VARIANTS / "robust_grid"
+    return study_report.table(folder) + "\n\n" + _code_line(folder)
 
 
 def choosing() -> str:
@@ -353,6 +357,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "choosing"): choosing,
     ("docs/variants.md", "study"): variants,
     ("docs/variants.md", "gallery"): gallery,
+    ("docs/variants.md", "tuning_map"): tuning_map,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
