@@ -146,7 +146,7 @@ def open_loop(
     # Wind and faults: None unless configured, so a calm, fault-free flight is the same as ever.
     wind = wind_driver(config.wind, fdm, streams["wind"])
     faults = fault_injector(config.faults, config.sensor, streams["faults"])
-    with World.from_city(config.city) as world:
+    with World.from_city(config.city, config.world.ray_engine) as world:
         loop = ClosedLoop(config, fdm, sensor, law, world, recorder, wind, faults)
         loop.start()
         yield loop

@@ -81,7 +81,7 @@ def test_the_zero_residual_is_the_law_and_matches_the_sweep_mission_for_mission(
     # The last episode's whole trajectory is fly()'s, to the bit.
     from sim3d.cities.generate import generate_city
     from sim3d.loop import fly
-    from sim3d.studies.sweep import drawn_mission
+    from sim3d.studies.mission_draw import drawn_mission
 
     city = generate_city(task.city_spec, task.seed)
     scenario, _ = drawn_mission(task.scenario, city, task.seed, task.draw)

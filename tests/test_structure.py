@@ -13,6 +13,7 @@ SIM3D = ROOT / "sim3d"
 
 # engine -> the only sim3d modules that may import it
 ENGINES = {
+    "embreex": {"sim3d/environment/embree_rays.py"},
     "jsbsim": {"sim3d/vehicle/jsbsim.py"},
     "pybullet": {"sim3d/environment/world.py"},
     "rerun": {"sim3d/output/rerun_recorder.py", "sim3d/output/rerun_layout.py",

@@ -26,6 +26,7 @@ from sim3d.config.scenario import (
     MissionConfig,
     RatesConfig,
     Scenario,
+    WorldConfig,
     controller_of_preset,
 )
 from sim3d.controllers.config import GuidanceConfig
@@ -105,6 +106,7 @@ class FlightConfig:
     rates: RatesConfig
     wind: WindConfig
     faults: FaultConfig
+    world: WorldConfig
 
 
 def resolve_flight(scenario: Scenario, city: City) -> FlightConfig:
@@ -138,4 +140,5 @@ def resolve_flight(scenario: Scenario, city: City) -> FlightConfig:
         rates=scenario.rates,
         wind=scenario.wind,
         faults=scenario.faults,
+        world=scenario.world,
     )

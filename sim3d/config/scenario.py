@@ -3,7 +3,7 @@
     city = "grid_a"          # a preset name or a path to a city spec (.toml)
     seed = 3                 # optional: the city's own seed otherwise
     [mission]                # optional: every key defaults to the city's default mission
-    [aircraft]  [sensor]  [controller]  [rates]  [wind]  [faults]
+    [aircraft]  [sensor]  [controller]  [rates]  [wind]  [faults]  [world]
 
 Every key has a default in the dataclasses below, and `sim3d fly --help` lists them all (the
 CLI's options are generated from these fields, so help cannot drift from the code). A few values
@@ -27,6 +27,7 @@ from typing import Any, Literal
 from sim3d.config.controller_presets import OWNED_ELSEWHERE, apply_keys, flatten
 from sim3d.config.controller_presets import resolve_controller_preset as controller_preset
 from sim3d.controllers.config import GuidanceConfig
+from sim3d.environment import embree_rays
 from sim3d.environment.wind import WindConfig
 from sim3d.errors import ConfigError, UnknownNameError
 from sim3d.sensors.faults import FaultConfig
@@ -108,6 +109,22 @@ class RatesConfig:
 
 
 @dataclass(frozen=True)
+class WorldConfig:
+    """How the simulator answers the world's questions (not a property of the aircraft)."""
+
+    # The rangefinders' first hits: "pybullet" (the reference) or "embree" (~10x faster for
+    # the loop's 100 rays, float32, agrees within 1e-3 m; the [embree] extra). Containment,
+    # clearance and collisions are PyBullet's either way (docs/benchmarks.md).
+    ray_engine: Literal["pybullet", "embree"] = "pybullet"
+
+    def __post_init__(self) -> None:
+        if self.ray_engine == "embree" and not embree_rays.available():
+            raise ValueError(
+                f"ray_engine = 'embree': embreex is not installed; {embree_rays.INSTALL_HINT}"
+            )
+
+
+@dataclass(frozen=True)
 class Scenario:
     city: str = "grid_a"  # a preset name or a path to a city spec (.toml)
     seed: int | None = None  # root seed: the city's (and every random stream's); None = city's
@@ -123,6 +140,7 @@ class Scenario:
     rates: RatesConfig = field(default_factory=RatesConfig)
     wind: WindConfig = field(default_factory=WindConfig)  # calm by default (environment.wind)
     faults: FaultConfig = field(default_factory=FaultConfig)  # none by default (sensors.faults)
+    world: WorldConfig = field(default_factory=WorldConfig)  # the simulator's own engines
     # The [controller] keys set on top of the preset, in order: re-applied if the preset changes.
     controller_overrides: tuple[tuple[str, Any], ...] = ()
 

@@ -32,6 +32,7 @@ with quiet_native((1, 2)):  # pybullet prints its build time on import
     import pybullet
 
 from sim3d.cities.model import ObstacleKind
+from sim3d.environment import embree_rays
 from sim3d.environment.containment import ParityContainment
 from sim3d.environment.mesh_pieces import mesh_pieces
 from sim3d.frames import ned_to_enu, quaternion_z_to
@@ -50,6 +51,9 @@ _PROBE_RADIUS_M = 0.01
 _CLEARANCE_STEPS_M = (4.0, 16.0, 64.0)
 # Fields of one rayTestBatch result: (body id, link, hit fraction, position, normal).
 _BODY_OF, _FRACTION_OF = itemgetter(0), itemgetter(2)
+# Engines for `World.cast_rays`' first hits: PyBullet (the reference, always present) or Embree
+# (sim3d.environment.embree_rays, optional; docs/benchmarks.md). Everything else is PyBullet's.
+RAY_ENGINES = ("pybullet", "embree")
 
 
 @dataclass(frozen=True)
@@ -87,11 +91,24 @@ class SweptPath:
 class World:
     """A PyBullet DIRECT client holding a static city. Use as a context manager or `close()`."""
 
-    def __init__(self, meshes_enu: Mapping[ObstacleKind, trimesh.Trimesh], ground: bool = True):
+    def __init__(
+        self,
+        meshes_enu: Mapping[ObstacleKind, trimesh.Trimesh],
+        ground: bool = True,
+        ray_engine: str = "pybullet",
+    ):
         """Load `meshes_enu` (ENU metres, one mesh per kind; empty meshes are skipped).
 
         GROUND and NONE may not be keys: the ground is the plane added when `ground` is true.
+        `ray_engine` answers `cast_rays`' first hits (`RAY_ENGINES`); containment, clearance
+        and collisions are PyBullet's whichever it is.
         """
+        if ray_engine not in RAY_ENGINES:
+            raise ValueError(f"ray_engine = {ray_engine!r}: expected one of {RAY_ENGINES}")
+        # Built first: a missing optional engine fails before PyBullet loads anything.
+        self._embree = None
+        if ray_engine == "embree":
+            self._embree = embree_rays.EmbreeRays(meshes_enu, ground)
         self._client = pybullet.connect(pybullet.DIRECT)
         self._bodies: list[tuple[int, ObstacleKind]] = []
         self._spheres: dict[float, int] = {}
@@ -132,9 +149,9 @@ class World:
         )
 
     @classmethod
-    def from_city(cls, city) -> World:
+    def from_city(cls, city, ray_engine: str = "pybullet") -> World:
         """The world of a generated `sim3d.cities.City` (its `meshes_enu`), with the ground."""
-        return cls(city.meshes_enu, ground=True)
+        return cls(city.meshes_enu, ground=True, ray_engine=ray_engine)
 
     def _add_static_mesh(self, vertices: np.ndarray, faces: np.ndarray) -> int:
         shape = pybullet.createCollisionShape(
@@ -179,12 +196,14 @@ class World:
         if np.any(np.abs(np.einsum("ij,ij->i", directions, directions) - 1.0) > 2e-6):
             raise ValueError("directions_ned: expected unit vectors")
         from_enu = ned_to_enu(origins)
-        # The frame change only swaps and negates, so converting the far end is exact.
-        to_enu = ned_to_enu(origins + directions * max_range_m)
-        body, fraction = self._ray_batch(from_enu, to_enu)
-        hit = body >= 0
-        distance = np.where(hit, fraction * max_range_m, np.nan)
-        kind = self._kind_of_body[body + 1]
+        if self._embree is not None:
+            distance, kind = self._embree.cast(from_enu, ned_to_enu(directions), max_range_m)
+        else:
+            # The frame change only swaps and negates, so converting the far end is exact.
+            to_enu = ned_to_enu(origins + directions * max_range_m)
+            body, fraction = self._ray_batch(from_enu, to_enu)
+            distance = np.where(body >= 0, fraction * max_range_m, np.nan)
+            kind = self._kind_of_body[body + 1]
 
         if not check_inside or len(from_enu) == 0:
             return RayHits(distance, kind, np.zeros(len(from_enu), dtype=bool))

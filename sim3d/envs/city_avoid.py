@@ -26,7 +26,7 @@ from sim3d.cities.registry import resolve_city_spec
 from sim3d.config.scenario import Scenario, override
 from sim3d.loop import open_loop
 from sim3d.outcome import Outcome
-from sim3d.studies.sweep import MissionDraw, drawn_mission
+from sim3d.studies.mission_draw import MissionDraw, drawn_mission
 
 # The observation, in order (float32): what the flight software sees after a tick.
 OBSERVATION = (

@@ -1,0 +1,105 @@
+"""Where each run of a sweep (and each episode of sim3d.envs) flies: a start and a goal drawn
+from the run's seed, free of obstacles, a set distance apart, with a free runway toward the goal.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from sim3d.config.scenario import Scenario
+from sim3d.errors import ConfigError
+
+# The start/goal generator's stream, beside the loop's (seed_streams spawns from the same seed).
+_START_GOAL_STREAM = 0x5EED
+
+
+@dataclass(frozen=True)
+class MissionDraw:
+    """How each run's start and goal are drawn (metres)."""
+
+    distance_m: float = 600.0  # straight line start to goal
+    tolerance_m: float = 50.0  # the distance varies uniformly by up to this much
+    min_clearance_m: float = 15.0  # of both points from every obstacle and the map-edge wall
+    # The first runway_m along the initial heading (toward the goal) keep runway_clearance_m
+    # from every obstacle: no mission starts facing a wall closer than the aircraft can turn
+    # (radius about v^2 / (g tan 30 deg) = 18 m at 10 m/s), which would test the draw, not the law.
+    runway_m: float = 60.0
+    runway_clearance_m: float = 5.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.distance_m) and self.distance_m > 0):
+            raise ConfigError(f"--distance-m {self.distance_m}: expected a distance > 0 m")
+        if not 0 <= self.tolerance_m < self.distance_m:
+            raise ConfigError(f"--tolerance-m {self.tolerance_m}: expected in [0, distance_m)")
+        if not self.min_clearance_m >= 0:
+            raise ConfigError(f"--min-clearance-m {self.min_clearance_m}: expected >= 0 m")
+        if not (0 <= self.runway_m <= self.distance_m and self.runway_clearance_m >= 0):
+            raise ConfigError(
+                f"runway_m {self.runway_m}: expected in [0, distance_m], clearance >= 0"
+            )
+
+
+def drawn_mission(
+    scenario: Scenario, city, seed: int, draw: MissionDraw
+) -> tuple[Scenario, dict[str, float]]:
+    """`scenario` flying `seed`'s drawn mission in `city` (generated from `seed`): a free start
+    and goal `draw.distance_m` apart, heading toward the goal, the city's altitude unless the
+    scenario sets one; and where (the row's start, goal, altitude and heading columns). What
+    a sweep's run flies, and a sim3d.envs episode with the same seed."""
+    altitude_m = scenario.mission.altitude_m
+    if altitude_m is None:
+        altitude_m = city.mission.altitude_m if city.mission is not None else 30.0
+    start, goal = draw_start_goal(city, seed, altitude_m, draw)
+    heading_deg = math.degrees(math.atan2(goal[1] - start[1], goal[0] - start[0])) % 360.0
+    mission = dataclasses.replace(
+        scenario.mission,
+        start_north_m=start[0],
+        start_east_m=start[1],
+        altitude_m=altitude_m,
+        heading_deg=heading_deg,
+        waypoints=(goal,),
+    )
+    where = {
+        "start_north_m": start[0],
+        "start_east_m": start[1],
+        "goal_north_m": goal[0],
+        "goal_east_m": goal[1],
+        "altitude_m": altitude_m,
+        "heading_deg": heading_deg,
+    }
+    return dataclasses.replace(scenario, seed=seed, mission=mission), where
+
+
+def draw_start_goal(
+    city, seed: int, altitude_m: float, draw: MissionDraw, max_tries: int = 200
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """Run `seed`'s free start and goal (north_m, east_m) in `city`, with a free runway."""
+    from sim3d.cities.mission import plan_index, random_start_goal
+    from sim3d.errors import MissionError
+
+    rng = np.random.default_rng([seed, _START_GOAL_STREAM])
+    index = plan_index(city)
+    d = draw
+    steps = np.arange(0.0, d.runway_m + 1e-9, 2.0)
+    for _ in range(max_tries):
+        start, goal = random_start_goal(
+            city, rng, altitude_m, d.distance_m, d.min_clearance_m, d.tolerance_m
+        )
+        dn, de = goal[0] - start[0], goal[1] - start[1]
+        norm = math.hypot(dn, de)
+        if all(
+            index.clearance(
+                start[0] + s * dn / norm, start[1] + s * de / norm, altitude_m
+            ).distance_m
+            >= d.runway_clearance_m
+            for s in steps
+        ):
+            return start, goal
+    raise MissionError(
+        f"no start/goal pair in {city.name!r} with a free {d.runway_m:g} m runway after "
+        f"{max_tries} tries: lower runway_m or min_clearance_m"
+    )
