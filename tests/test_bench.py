@@ -37,6 +37,9 @@ def test_headline_figures_are_positive_finite(results):
     assert math.isfinite(results["recording_slowdown"])
     ratio = results["closed_loop_rtf"] / results["bare_jsbsim_rtf"]
     assert results["closed_to_bare_ratio"] == pytest.approx(ratio)
+    embree = results["embree"]  # the [test] extra installs embreex: Embree is flown beside
+    ratio = embree["closed_loop_rtf"] / results["bare_jsbsim_rtf"]
+    assert embree["closed_loop_rtf"] > 0 and embree["closed_to_bare_ratio"] == pytest.approx(ratio)
 
 
 def test_stages_add_up_to_the_total(results, bench):

@@ -46,9 +46,10 @@ import numpy as np
 
 from sim3d.cities.generate import generate_city
 from sim3d.config.flight import resolve_mission
-from sim3d.config.scenario import MissionConfig, Scenario
+from sim3d.config.scenario import MissionConfig, Scenario, WorldConfig
 from sim3d.controllers.filters import RangeFilter
 from sim3d.controllers.guidance import GuidanceLaw
+from sim3d.environment import embree_rays
 from sim3d.environment.world import World
 from sim3d.loop import build_city, fly
 from sim3d.sensors.rangefinder import RangefinderConfig, Rangefinders
@@ -59,10 +60,11 @@ from sim3d.vehicle.model import FlightStart
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # sibling tools, run as a script or not
 from bench_cities import grid_city_spec, street_point, timed
 
-# Targets of issue 8.
+# Targets of issue 17 (docs/benchmarks.md): the ratio and RTF on the default configuration.
 TARGET_RATIO = 0.5
-TARGET_RTF = 100.0
-TARGET_RECORDING_SLOWDOWN = 0.25
+TARGET_RTF = 400.0
+TARGET_RECORDING_SLOWDOWN = 0.15
+TARGET_MISSIONS_PER_MIN_PER_CORE = 200.0
 # Grid sizes (blocks per side) of tools/bench_cities.py's grid_a-style city: 95, 1,050 and
 # 10,169 buildings.
 CITY_BLOCKS = (3, 10, 31)
@@ -227,6 +229,8 @@ def _instrumented_points():
         (World, "cast_rays", "ray_cast_python"),
         (world_module.pybullet, "rayTestBatch", "ray_cast_pybullet"),
         (World, "nearest_obstacle", "clearance"),
+        (World, "sweep_sphere", "clearance"),
+        (embree_rays.EmbreeRays, "cast", "ray_cast_embree"),
         (RangeFilter, "feed", "filtering"),
         (GuidanceLaw, "step", "guidance_rest"),
     )
@@ -270,11 +274,12 @@ STAGE_ROWS = (
     ("jsbsim", "JSBSim steps (FGFDMExec.run)"),
     ("state_read", "state reads (JSBSimFDM.state)"),
     ("ray_cast_pybullet", "ray casts: pybullet.rayTestBatch"),
+    ("ray_cast_embree", "ray casts: Embree (world.ray_engine)"),
     ("ray_cast_python", "ray casts: World.cast_rays, Python side"),
     ("sensor_model", "sensor model (pulse times, ray poses, returns)"),
     ("filtering", "filtering (Kalman tracks, RangeFilter.feed)"),
     ("guidance_rest", "rest of flight software (guidance law)"),
-    ("clearance", "clearance query (World.nearest_obstacle)"),
+    ("clearance", "clearance and contact (World.sweep_sphere)"),
     ("loop_overhead", "loop's own work (poses, interpolation, metrics)"),
     ("instrumentation", "timers of this benchmark (estimated)"),
 )
@@ -287,7 +292,8 @@ def profile_stages(scenario: Scenario, city) -> dict[str, float]:
         wall_s, _, sim_s, flight = fly_timed(scenario, city)
     per_call_ns = _wrapper_cost_ns()
     total_ns = wall_s * 1e9 - clock.ns.get("setup", 0)
-    stages = {k: v for k, v in clock.ns.items() if k != "setup"}
+    stages = {k: 0 for k, _ in STAGE_ROWS}  # a stage never called (the other engine) is 0
+    stages.update({k: v for k, v in clock.ns.items() if k != "setup"})
     instrumentation_ns = per_call_ns * sum(clock.calls.values())
     stages["instrumentation"] = instrumentation_ns
     stages["loop_overhead"] = total_ns - sum(stages.values())
@@ -350,14 +356,14 @@ def bench_city_size(blocks: int, settings: Settings) -> dict[str, float]:
 # -- sweep ----------------------------------------------------------------------------------------
 
 
-def _sweep_plan(runs: int, time_limit_s: float | None):
+def _sweep_plan(runs: int, time_limit_s: float | None, ray_engine: str = "pybullet"):
     from sim3d.studies.sweep import SweepPlan, make_settings
 
-    base = Scenario(mission=MissionConfig(time_limit_s=time_limit_s))
+    base = _scenario(time_limit_s, ray_engine)
     return SweepPlan(base=base, fixed=(), params=(), settings=make_settings((), ()), runs=runs)
 
 
-def bench_sweep(workers: int, settings: Settings) -> dict[str, float]:
+def bench_sweep(workers: int, settings: Settings, ray_engine: str = "pybullet") -> dict[str, float]:
     """`sim3d sweep`'s own machinery (grid_a, baseline setting, drawn missions, each worker
     building its city) on `workers` processes: missions per minute and simulated seconds per
     wall second. A first small sweep starts the pool and its imports before the clock."""
@@ -367,8 +373,10 @@ def bench_sweep(workers: int, settings: Settings) -> dict[str, float]:
         warm, out = Path(folder) / "warm", Path(folder) / "out"
         warm.mkdir()
         out.mkdir()
-        run_sweep(_sweep_plan(workers, 0.5), warm, pool)
-        plan = _sweep_plan(settings.sweep_missions * workers, settings.sweep_time_limit_s)
+        run_sweep(_sweep_plan(workers, 0.5, ray_engine), warm, pool)
+        plan = _sweep_plan(
+            settings.sweep_missions * workers, settings.sweep_time_limit_s, ray_engine
+        )
         t0 = time.perf_counter_ns()
         done = run_sweep(plan, out, pool)
         wall_s = (time.perf_counter_ns() - t0) * 1e-9
@@ -422,18 +430,32 @@ def _median(values) -> float:
     return float(np.median(np.asarray(values, dtype=float)))
 
 
-def run(settings: Settings, progress=print) -> dict[str, object]:
-    """Measure everything; a dict of medians (and the raw repeats) ready for JSON."""
+def _scenario(time_limit_s: float | None, ray_engine: str) -> Scenario:
+    return Scenario(
+        mission=MissionConfig(time_limit_s=time_limit_s), world=WorldConfig(ray_engine=ray_engine)
+    )
+
+
+def run(settings: Settings, progress=print, ray_engine: str = "pybullet") -> dict[str, object]:
+    """Measure everything; a dict of medians (and the raw repeats) ready for JSON.
+
+    `ray_engine` is the engine of every closed-loop figure; with the default (PyBullet) and
+    embreex installed, the headless mission is also flown with Embree, interleaved."""
     results: dict[str, object] = {
         "machine": machine_info(),
         "settings": dataclasses.asdict(settings),
+        "ray_engine": ray_engine,
     }
-    scenario = Scenario(mission=MissionConfig(time_limit_s=settings.time_limit_s))
+    scenario = _scenario(settings.time_limit_s, ray_engine)
     city = build_city(scenario)
     fly_timed(scenario, city)  # warm-up: imports, caches
+    embree = None
+    if ray_engine == "pybullet" and embree_rays.available():
+        embree = dataclasses.replace(scenario, world=WorldConfig(ray_engine="embree"))
+        fly_timed(embree, city)
     # Repeats interleave the three measurements, so a change in the machine's load (it may be
     # shared) hits all three alike; the slowdown pairs each recorded run with its headless one.
-    bare, loop, recorded = [], [], []
+    bare, loop, recorded, loop_embree = [], [], [], []
     with tempfile.TemporaryDirectory() as folder:
         fly_recorded(scenario, city, Path(folder), -1)  # warm-up: rerun's first recording
         for i in range(settings.repeats):
@@ -441,6 +463,8 @@ def run(settings: Settings, progress=print) -> dict[str, object]:
             bare.append(bench_bare_jsbsim(scenario, city, settings.bare_seconds))
             loop.append(fly_timed(scenario, city)[:3])
             recorded.append(fly_recorded(scenario, city, Path(folder), i))
+            if embree is not None:
+                loop_embree.append(fly_timed(embree, city)[:3])
     progress("stages ...")
     stages = [profile_stages(scenario, city) for _ in range(settings.repeats)]
 
@@ -484,10 +508,20 @@ def run(settings: Settings, progress=print) -> dict[str, object]:
             },
         }
     )
+    if loop_embree:
+        results["embree"] = {
+            "mission_sim_s": loop_embree[0][2],
+            "closed_loop_rtf": _median([sim / wall for wall, _, sim in loop_embree]),
+            "cpu_closed_loop_rtf": _median([sim / cpu for _, cpu, sim in loop_embree]),
+        }
+        results["embree"]["closed_to_bare_ratio"] = results["embree"]["closed_loop_rtf"] / bare_rtf
+        results["embree"]["cpu_closed_to_bare_ratio"] = (
+            results["embree"]["cpu_closed_loop_rtf"] / bare_cpu_rtf
+        )
     progress("city sizes ...")
     results["scaling"] = [bench_city_size(b, settings) for b in settings.city_blocks]
     progress("sweep ...")
-    results["sweep"] = [bench_sweep(w, settings) for w in (1, 2)]
+    results["sweep"] = [bench_sweep(w, settings, ray_engine) for w in (1, 2)]
     progress("learning environment ...")
     results["env"] = [bench_env(n, settings.env_steps) for n in (1, 2)]
     results["peak_rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
@@ -506,6 +540,22 @@ def _rtf_row(label: str, r: dict, key: str) -> str:
     )
 
 
+def _sweep_missions(r: dict) -> str:
+    limit_s = r["settings"]["sweep_time_limit_s"]
+    return "whole missions" if limit_s is None else f"missions cut at {limit_s:g} s"
+
+
+def _embree_rows(r: dict) -> list[str]:
+    e = r.get("embree")
+    if not e:
+        return []
+    return [
+        f"{'closed loop, headless, Embree rays':40} {e['closed_loop_rtf']:7.1f}"
+        f" {e['closed_to_bare_ratio']:6.3f} {e['cpu_closed_loop_rtf']:8.1f}"
+        f' {e["cpu_closed_to_bare_ratio"]:6.3f}   (world.ray_engine = "embree")'
+    ]
+
+
 def report(r: dict) -> str:
     """The table for people."""
     m = r["machine"]
@@ -520,8 +570,9 @@ def report(r: dict) -> str:
         _rtf_row(f"bare JSBSim ({r['fdm_hz']:g} Hz)", r, "bare_jsbsim_rtf")
         + f"   {r['bare_jsbsim_us_per_step']:.2f} us per step",
         _rtf_row("closed loop, headless", r, "closed_loop_rtf")
-        + f"   ratio {_verdict(r['closed_to_bare_ratio'] >= TARGET_RATIO)} {TARGET_RATIO};"
-        f" RTF {_verdict(r['closed_loop_rtf'] >= TARGET_RTF)} {TARGET_RTF:g}",
+        + f"   ratio {_verdict(r['cpu']['closed_to_bare_ratio'] >= TARGET_RATIO)} {TARGET_RATIO};"
+        f" CPU RTF {_verdict(r['cpu']['closed_loop_rtf'] >= TARGET_RTF)} {TARGET_RTF:g}",
+        *_embree_rows(r),
         _rtf_row("closed loop, Rerun recording to a file", r, "recorded_rtf")
         + f"   {100 * r['recording_slowdown']:+.0f}% wall, "
         f"{100 * r['cpu']['recording_slowdown']:+.0f}% CPU "
@@ -559,6 +610,13 @@ def report(r: dict) -> str:
             f"{s['workers']:>7} {s['missions']:>8} {s['missions_per_min']:>12.1f}"
             f" {s['sim_s_per_wall_s']:>12.1f}"
         )
+    one = r["sweep"][0]["missions_per_min"]
+    lines.append(
+        f"per core {one:.1f} missions/min ({_verdict(one >= TARGET_MISSIONS_PER_MIN_PER_CORE)} "
+        f"{TARGET_MISSIONS_PER_MIN_PER_CORE:g}; {_sweep_missions(r)}); "
+        f"2 workers / 1: {r['sweep'][1]['missions_per_min'] / one:.2f}x "
+        "(target 1.8x on an idle machine)"
+    )
     lines += [
         "",
         "learning environment (sim3d/CityAvoid-v0, 10 Hz decisions, zero residual: the law)",
@@ -578,14 +636,24 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument(
         "--profile", type=int, metavar="N", default=0, help="also print cProfile's top N functions"
     )
+    parser.add_argument(
+        "--ray-engine",
+        choices=("pybullet", "embree"),
+        default="pybullet",
+        help="world.ray_engine of every closed-loop figure (default: pybullet, the default)",
+    )
     args = parser.parse_args(argv)
     settings = QUICK if args.quick else FULL
     if args.repeats:
         settings = dataclasses.replace(settings, repeats=args.repeats)
-    results = run(settings, progress=lambda s: print(s, file=sys.stderr, flush=True))
+    results = run(
+        settings,
+        progress=lambda s: print(s, file=sys.stderr, flush=True),
+        ray_engine=args.ray_engine,
+    )
     print(report(results))
     if args.profile:
-        scenario = Scenario(mission=MissionConfig(time_limit_s=settings.time_limit_s))
+        scenario = _scenario(settings.time_limit_s, args.ray_engine)
         print()
         print(cprofile_top(scenario, build_city(scenario), args.profile))
     if args.json:
