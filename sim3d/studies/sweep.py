@@ -67,6 +67,7 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
 }
 BASELINE = "baseline"
 
+
 @dataclass(frozen=True)
 class Param:
     """One swept parameter: the name the user gave, the key it sets, its values in order."""
