@@ -51,7 +51,6 @@ def _rows_by_setting(folder: Path) -> dict[str, list[dict]]:
 # their re-measured rows replace them (tests/test_docs.py holds every other sweep to its code).
 NOT_REMEASURED = frozenset(
     {
-        "variants/variants_irregular_presets",
         "variants/variants_dense_presets",
     }
 )
