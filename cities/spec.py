@@ -22,44 +22,18 @@ from typing import Literal
 from sim3d.errors import ConfigError
 from sim3d.tomlconfig import from_mapping, load_toml
 
-
-def _positive(name: str, value: float) -> None:
-    if not value > 0.0:
-        raise ValueError(f"{name} = {value!r}: expected > 0")
-
-
-def _non_negative(name: str, value: float) -> None:
-    if not value >= 0.0:
-        raise ValueError(f"{name} = {value!r}: expected >= 0")
-
-
-def _fraction(name: str, value: float) -> None:
-    if not 0.0 <= value <= 1.0:
-        raise ValueError(f"{name} = {value!r}: expected a fraction in [0, 1]")
-
-
-def _ordered(name: str, lo: float, hi: float) -> None:
-    if not lo <= hi:
-        raise ValueError(f"{name} = {hi!r}: expected >= the matching _min ({lo!r})")
-
-
-# An absurd size (a typo of a few zeros) is refused before any mesh is built: 10 km a side is
-# ~6 times the area of the largest city benchmarked (tools/bench_cities.py, 17,003 buildings).
-MAX_MAP_SIDE_M = 10_000.0
-# Within 10 km a tiny lot or clutter spacing still asks for millions of pieces (hours of
-# meshing). The caps are on the estimate (`CitySpec.estimated_pieces`): 80 x 80 blocks of grid_a
-# (25,600 lots, 136,533 slots) gave 21,735 buildings in 17 s and 0.76 GB; at the caps, about a
-# minute and a few GB.
-MAX_BUILDINGS = 50_000
-MAX_CLUTTER_ITEMS = 500_000
-# Taller than any building standing (828 m); a height of 1e9 m is a typo, not a city.
-MAX_HEIGHT_M = 1_000.0
-
-
-def _height(name: str, value: float) -> None:
-    _positive(name, value)
-    if value > MAX_HEIGHT_M:
-        raise ValueError(f"{name} = {value!r}: expected at most {MAX_HEIGHT_M:g} m")
+from .explicit import (
+    ExplicitBuilding,
+    ExplicitClutter,
+    check_explicit_buildings,
+    check_explicit_clutter,
+)
+from .validate import MAX_BUILDINGS, MAX_CLUTTER_ITEMS, MAX_MAP_SIDE_M
+from .validate import fraction as _fraction
+from .validate import height as _height
+from .validate import non_negative as _non_negative
+from .validate import ordered as _ordered
+from .validate import positive as _positive
 
 
 @dataclass(frozen=True)
@@ -240,50 +214,6 @@ class MissionSpec:
 
 
 @dataclass(frozen=True)
-class ExplicitBuilding:
-    """One hand-placed building: a footprint polygon ([east_m, north_m] vertices), its
-    courtyards (`holes_en_m`: rings inside it, open to the sky) and its height."""
-
-    footprint_en_m: tuple[tuple[float, float], ...]
-    height_m: float
-    holes_en_m: tuple[tuple[tuple[float, float], ...], ...] = ()
-
-    def __post_init__(self) -> None:
-        if len(self.footprint_en_m) < 3 or not self.polygon().is_valid or not self.polygon().area:
-            raise ValueError(
-                f"footprint_en_m = {[list(v) for v in self.footprint_en_m]!r}: expected >= 3 "
-                "vertices of a simple polygon (no self-intersection) with non-zero area, its "
-                "holes_en_m inside it"
-            )
-        _height("height_m", self.height_m)
-
-    def polygon(self):
-        """The footprint as a shapely Polygon (ENU east/north metres), courtyards as holes."""
-        from shapely.geometry import Polygon  # shapely only when explicit specs are used
-
-        return Polygon(self.footprint_en_m, self.holes_en_m)
-
-
-ClutterType = Literal["lamp_post", "traffic_light", "sign", "tree"]
-
-
-@dataclass(frozen=True)
-class ExplicitClutter:
-    """One hand-placed clutter item at [east_m, north_m]."""
-
-    type: ClutterType
-    east_m: float
-    north_m: float
-    height_m: float
-    heading_deg: float = 0.0  # where an arm or panel points, from north toward east
-
-    def __post_init__(self) -> None:
-        if not self.height_m >= 1.5:
-            raise ValueError(f"height_m = {self.height_m!r}: expected >= 1.5")
-        _height("height_m", self.height_m)
-
-
-@dataclass(frozen=True)
 class CitySpec:
     """Everything that defines a city, except the seed (which has a default here)."""
 
@@ -321,7 +251,7 @@ class CitySpec:
         if self.layout == "explicit" and not self.building:
             raise ValueError("building = []: expected [[building]] tables for layout = 'explicit'")
         if self.layout == "explicit":
-            self._check_explicit_buildings()
+            check_explicit_buildings(self.building, self.extent_m)
         if self.layout != "explicit" and (self.building or self.clutter_item):
             raise ValueError(
                 f"layout = {self.layout!r}: [[building]] and [[clutter_item]] need "
@@ -336,7 +266,7 @@ class CitySpec:
         if self.layout == "grid":
             self._check_grid_fits()
         if self.layout == "explicit":
-            self._check_explicit_clutter()
+            check_explicit_clutter(self.building, self.clutter_item, self.extent_m)
         else:
             self._check_piece_counts()
 
@@ -390,49 +320,6 @@ class CitySpec:
             raise ValueError(
                 f"clutter.spacing_m = {self.clutter.spacing_m!r}: about {slots:,} clutter "
                 f"slots along the kerbs; expected at most {MAX_CLUTTER_ITEMS:,} (a wider spacing)"
-            )
-
-    def _check_explicit_clutter(self) -> None:
-        from shapely.geometry import Point
-
-        east_m, north_m = self.extent_m
-        polygons = [b.polygon() for b in self.building]
-        for i, item in enumerate(self.clutter_item):
-            where = f"clutter_item[{i}] (east {item.east_m:g} m, north {item.north_m:g} m)"
-            if not (0.0 <= item.east_m <= east_m and 0.0 <= item.north_m <= north_m):
-                raise ValueError(
-                    f"{where}: outside the map; expected inside [0, {east_m:g}] x [0, {north_m:g}]"
-                )
-            point = Point(item.east_m, item.north_m)
-            for j, polygon in enumerate(polygons):
-                if polygon.distance(point) < 0.5:
-                    raise ValueError(
-                        f"{where}: inside or against building[{j}]; expected in the open, "
-                        ">= 0.5 m from every footprint"
-                    )
-
-    def _check_explicit_buildings(self) -> None:
-        east_m, north_m = self.extent_m
-        polygons = [b.polygon() for b in self.building]
-        for i, p in enumerate(polygons):
-            xmin, ymin, xmax, ymax = p.bounds
-            if xmin < 0.0 or ymin < 0.0 or xmax > east_m or ymax > north_m:
-                raise ValueError(
-                    f"building[{i}].footprint_en_m bounds {p.bounds}: expected inside the map "
-                    f"[0, {east_m:g}] x [0, {north_m:g}]"
-                )
-        # World's containment test needs solids of one mesh that never touch. An STRtree finds
-        # the close pairs: an imported city has hundreds of buildings.
-        import shapely
-
-        tree = shapely.STRtree(polygons)
-        near = tree.query(polygons, predicate="dwithin", distance=0.5)
-        pairs = sorted((int(i), int(j)) for i, j in zip(*near, strict=True) if j < i)
-        if pairs:
-            i, j = pairs[0]
-            raise ValueError(
-                f"building[{i}].footprint_en_m: touches or overlaps building[{j}]; "
-                "expected >= 0.5 m apart (merge them into one polygon)"
             )
 
     @property

@@ -52,7 +52,11 @@ def test_sim3d_top_holds_only_the_shared_leaves():
 def test_no_module_is_too_long_to_read():
     long = {
         p.relative_to(ROOT).as_posix(): n
-        for p in (*SIM3D.rglob("*.py"), *(ROOT / "controllers").rglob("*.py"))
+        for p in (
+            *SIM3D.rglob("*.py"),
+            *(ROOT / "controllers").rglob("*.py"),
+            *(ROOT / "cities").rglob("*.py"),
+        )
         if (n := len(p.read_text().splitlines())) > 420
     }
     assert not long, long
