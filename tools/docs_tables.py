@@ -47,13 +47,10 @@ def _rows_by_setting(folder: Path) -> dict[str, list[dict]]:
 
 
 # Sweeps still as flown before issue 15's fixes (the start in the moving air mass, the stall
-# protections and coordinated turn, swept collisions): named as such under their tables until
-# their re-measured rows replace them (tests/test_docs.py holds every other sweep to its code).
-NOT_REMEASURED = frozenset(
-    {
-        "variants/variants_dense_presets",
-    }
-)
+# protections and coordinated turn, swept collisions), named as such under their tables until
+# re-measured rows replace them (tests/test_docs.py holds every other sweep to its code). None
+# is left: every sweep the docs cite was re-measured in December 2026.
+NOT_REMEASURED: frozenset[str] = frozenset()
 
 
 OLD_TIME = "the code of its time (before sweeps recorded their code)"
