@@ -346,6 +346,17 @@ def headline() -> str:
     )
 
 
+# --- docs/cities.md ----------------------------------------------------------------------------
+
+CITIES = DATA / "cities"
+
+
+def helsinki() -> str:
+    folders = [CITIES / "helsinki", CITIES / "helsinki_low"]
+    tables = [study_report.table(f) for f in folders]
+    return "\n\n".join(tables) + "\n\n" + _code_line(*folders)
+
+
 # --- the registry ----------------------------------------------------------------------------
 
 BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
@@ -359,6 +370,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/sweeps.md", "alpha"): alpha,
     ("docs/sweeps.md", "d_safe"): d_safe,
     ("README.md", "headline"): headline,
+    ("docs/cities.md", "helsinki"): helsinki,
 }
 
 
