@@ -102,7 +102,7 @@ def machine_info() -> dict[str, object]:
             if line.startswith("Model name:"):
                 model = line.split(":", 1)[1].strip()
     versions = {}
-    for package in ("numpy", "pybullet", "jsbsim", "rerun-sdk", "trimesh"):
+    for package in ("numpy", "pybullet", "jsbsim", "rerun-sdk", "trimesh", "embreex"):
         try:
             versions[package] = metadata.version(package)
         except metadata.PackageNotFoundError:
@@ -509,7 +509,12 @@ def run(settings: Settings, progress=print, ray_engine: str = "pybullet") -> dic
         }
     )
     if loop_embree:
+        progress("stages with Embree rays ...")
+        embree_stages = [profile_stages(embree, city) for _ in range(settings.repeats)]
         results["embree"] = {
+            "stages_ms_per_sim_s": {
+                k: _median([st[k] for st in embree_stages]) for k in embree_stages[0]
+            },
             "mission_sim_s": loop_embree[0][2],
             "closed_loop_rtf": _median([sim / wall for wall, _, sim in loop_embree]),
             "cpu_closed_loop_rtf": _median([sim / cpu for _, cpu, sim in loop_embree]),
@@ -582,13 +587,18 @@ def report(r: dict) -> str:
         f"{'stage (one instrumented mission)':52} {'ms/sim s':>9} {'us/tick':>8} {'share':>6}",
     ]
     st = r["stages_ms_per_sim_s"]
+    em = r.get("embree", {}).get("stages_ms_per_sim_s")
+    if em:
+        lines[-1] += f" {'Embree ms/sim s':>16}"
     per_tick = st["ticks"] / r["mission_sim_s"]  # ticks per simulated second
     for key, label in STAGE_ROWS:
         v = st.get(key, 0.0)
-        lines.append(f"{label:52} {v:9.2f} {v * 1e3 / per_tick:8.1f} {100 * v / st['total']:5.1f}%")
+        line = f"{label:52} {v:9.2f} {v * 1e3 / per_tick:8.1f} {100 * v / st['total']:5.1f}%"
+        lines.append(line + (f" {em.get(key, 0.0):16.2f}" if em else ""))
     lines.append(
         f"{'total (setup of ' + format(st['setup_ms'], '.0f') + ' ms excluded)':52} "
         f"{st['total']:9.2f} {st['total'] * 1e3 / per_tick:8.1f}"
+        + (f" {'':6} {em['total']:16.2f}" if em else "")
     )
     lines += [
         "",

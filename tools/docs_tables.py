@@ -357,6 +357,68 @@ def helsinki() -> str:
     return "\n\n".join(tables) + "\n\n" + _code_line(*folders)
 
 
+# --- docs/benchmarks.md --------------------------------------------------------------------------
+
+
+_STAGE_LABELS = (  # tools/bench.py's stage keys, as the page names them
+    ("jsbsim", "JSBSim steps (`FGFDMExec.run`, 4 per tick)"),
+    ("state_read", "state reads (`JSBSimFDM.state`, 4 per tick)"),
+    ("ray_cast_pybullet", "ray casts: `pybullet.rayTestBatch` (100 rays)"),
+    ("ray_cast_embree", "ray casts: Embree (`EmbreeRays.cast`, 100 rays)"),
+    ("ray_cast_python", "ray casts: `World.cast_rays`, Python side"),
+    ("sensor_model", "sensor model (pulse times, ray poses, the return rule)"),
+    ("filtering", "filtering (Kalman tracks, `RangeFilter.feed`)"),
+    ("guidance_rest", "rest of the flight software (the guidance law)"),
+    ("clearance", "clearance and contact (`World.sweep_sphere`)"),
+    ("loop_overhead", "loop's own work (poses, interpolation, metrics)"),
+    ("instrumentation", "timers of the benchmark (estimated)"),
+)
+
+
+def stages() -> str:
+    """The reference run's per-stage table (docs/benchmarks.json), both ray engines."""
+    r = json.loads((ROOT / "docs" / "benchmarks.json").read_text())
+    runs = [("PyBullet rays (default)", r["stages_ms_per_sim_s"], r["mission_sim_s"])]
+    if "embree" in r:
+        e = r["embree"]
+        runs.append(("Embree rays", e["stages_ms_per_sim_s"], e["mission_sim_s"]))
+    head = " | ".join(f"{name}: ms per sim s | us per tick | share" for name, _, _ in runs)
+    lines = [f"| stage | {head} |", "|---" + "|---:|---:|---:" * len(runs) + "|"]
+    for key, label in _STAGE_LABELS:
+        cells = []
+        for _, st, sim_s in runs:
+            v, per_tick = st.get(key, 0.0), st["ticks"] / sim_s
+            cells.append(f"{v:.2f} | {v * 1e3 / per_tick:.1f} | {100 * v / st['total']:.1f} %")
+        lines.append(f"| {label} | {' | '.join(cells)} |")
+    totals = [
+        f"**{st['total']:.1f}** | {st['total'] * 1e3 * sim_s / st['ticks']:.0f} | "
+        for _, st, sim_s in runs
+    ]
+    lines.append(f"| total | {' | '.join(totals)} |")
+    return (
+        "\n".join(lines)
+        + "\n\nFrom `docs/benchmarks.json` (one instrumented mission per repeat, medians)."
+    )
+
+
+def ray_engines() -> str:
+    """The paired PyBullet / Embree sweep, and each engine's speed from its rows' wall times."""
+    folder = DATA / "benchmarks" / "ray_engine_ab"
+    speed = []
+    for setting, rows in _rows_by_setting(folder).items():
+        sim_s = sum(float(r.time_s or 0.0) for r in rows)
+        wall_s = sum(float(r.wall_s or 0.0) for r in rows)
+        speed.append(f"`{setting}` {sim_s / wall_s:.1f}")
+    return (
+        study_report.table(folder)
+        + "\n\nSimulated seconds per wall second of one worker, from the rows' own wall times "
+        + "(city generation and load included; 2 workers side by side): "
+        + ", ".join(speed)
+        + ".\n\n"
+        + _code_line(folder)
+    )
+
+
 # --- the registry ----------------------------------------------------------------------------
 
 BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
@@ -371,6 +433,8 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/sweeps.md", "d_safe"): d_safe,
     ("README.md", "headline"): headline,
     ("docs/cities.md", "helsinki"): helsinki,
+    ("docs/benchmarks.md", "ray_engines"): ray_engines,
+    ("docs/benchmarks.md", "stages"): stages,
 }
 
 
