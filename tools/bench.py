@@ -466,7 +466,11 @@ def run(settings: Settings, progress=print, ray_engine: str = "pybullet") -> dic
             if embree is not None:
                 loop_embree.append(fly_timed(embree, city)[:3])
     progress("stages ...")
-    stages = [profile_stages(scenario, city) for _ in range(settings.repeats)]
+    stages, embree_stages = [], []
+    for _ in range(settings.repeats):  # interleaved too: the engines' profiles share the load
+        stages.append(profile_stages(scenario, city))
+        if embree is not None:
+            embree_stages.append(profile_stages(embree, city))
 
     bare_rtf = _median([b["rtf"] for b in bare])
     bare_cpu_rtf = _median([b["cpu_rtf"] for b in bare])
@@ -509,8 +513,6 @@ def run(settings: Settings, progress=print, ray_engine: str = "pybullet") -> dic
         }
     )
     if loop_embree:
-        progress("stages with Embree rays ...")
-        embree_stages = [profile_stages(embree, city) for _ in range(settings.repeats)]
         results["embree"] = {
             "stages_ms_per_sim_s": {
                 k: _median([st[k] for st in embree_stages]) for k in embree_stages[0]
