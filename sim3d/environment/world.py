@@ -46,9 +46,6 @@ MAX_RAYS_PER_BATCH = 16383
 _THREADED_BATCH_MIN = 150
 # Sphere used to measure point clearance with getClosestPoints (its radius is added back).
 _PROBE_RADIUS_M = 0.01
-# Clearance search radii, tried in turn: small queries touch few triangles, and most points
-# the MAV visits are either near something or far from everything.
-_CLEARANCE_STEPS_M = (4.0, 16.0, 64.0)
 # Fields of one rayTestBatch result: (body id, link, hit fraction, position, normal).
 _BODY_OF, _FRACTION_OF = itemgetter(0), itemgetter(2)
 # Engines for `World.cast_rays`' first hits: PyBullet (the reference, always present) or Embree
