@@ -357,3 +357,31 @@ def test_a_full_disk_while_appending_a_row_leaves_every_earlier_row_whole(tmp_pa
     table.close()
     assert (tmp_path / "results.csv").read_text() == before
     assert [r.run for r in read_results(tmp_path / "results.csv")] == [0]
+
+
+# --- the city's own mission ----------------------------------------------------------------
+
+
+def test_city_missions_fly_the_specs_mission_in_each_seeds_city():
+    draw = MissionDraw(source="city")
+    fixed = (("mission.time_limit_s", 6.0),)
+    plan = SweepPlan(Scenario(), fixed, (), make_settings((), ()), 2, 7, draw)
+    rows = [run_task(t) for t in plan.tasks()]
+    assert [r.outcome for r in rows] == ["timeout", "timeout"], [r.error for r in rows]
+    for r in rows:  # grid_a's [mission]: the south perimeter street, across to the far corner
+        where = (r.start_north_m, r.start_east_m, r.goal_north_m, r.goal_east_m)
+        assert where == (40.0, 160.0, 760.0, 640.0)
+        assert (r.heading_deg, r.altitude_m) == (0.0, 30.0)
+    assert rows[0].seed != rows[1].seed
+    assert rows[0].min_clearance_m != rows[1].min_clearance_m  # two cities, not one
+
+
+def test_city_missions_need_a_city_with_one(tmp_path, capsys):
+    spec = tmp_path / "bare.toml"
+    spec.write_text('name = "bare"\nlayout = "grid"\n[grid]\nblocks_east = 2\nblocks_north = 2\n')
+    out = str(tmp_path / "sw")
+    code = main(["sweep", "--city", str(spec), "--mission", "city", "--out", out, "--quiet"])
+    assert code == 67
+    err = capsys.readouterr().err
+    assert "city 'bare' has no default mission to fly: sweep it with --mission drawn" in err
+    assert "Traceback" not in err and not (tmp_path / "sw").exists()

@@ -65,6 +65,13 @@ def add_parser(subparsers) -> None:
     p.add_argument("--workers", type=int, help="local worker processes (default: every core)")
     p.add_argument("--dask", metavar="ADDRESS", help="a Dask scheduler, e.g. tcp://host:8786")
     d = MissionDraw()
+    p.add_argument(
+        "--mission",
+        choices=("drawn", "city"),
+        default=d.source,
+        help="drawn: a random free start and goal per run (the options below); city: every "
+        "run flies its city's own default mission (sim3d fly's), in the city of its seed",
+    )
     p.add_argument("--distance-m", type=float, default=d.distance_m, help="start to goal")
     p.add_argument("--tolerance-m", type=float, default=d.tolerance_m, help="+- on distance")
     p.add_argument(
@@ -96,7 +103,9 @@ def plan_from_args(args: argparse.Namespace) -> SweepPlan:
     fixed = scenario_keys(args)
     params = tuple(parse_param(text) for text in args.param)
     ablations = tuple(check_ablation(a) for a in args.ablate)
-    draw = MissionDraw(args.distance_m, args.tolerance_m, args.min_clearance_m, args.runway_m)
+    draw = MissionDraw(
+        args.mission, args.distance_m, args.tolerance_m, args.min_clearance_m, args.runway_m
+    )
     plan = SweepPlan(
         base, tuple(fixed), params, make_settings(params, ablations), args.runs, args.seed, draw
     )

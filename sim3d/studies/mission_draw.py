@@ -7,6 +7,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
@@ -19,8 +20,14 @@ _START_GOAL_STREAM = 0x5EED
 
 @dataclass(frozen=True)
 class MissionDraw:
-    """How each run's start and goal are drawn (metres)."""
+    """How each run's start and goal are drawn (metres).
 
+    `source` "drawn": a random free start and goal per run, as below; "city": each run flies
+    its city's own default mission (the spec's [mission]: grid_a's two waypoints across the
+    grid, `sim3d fly`'s mission) in the city of the run's seed, and the distances are unused.
+    """
+
+    source: Literal["drawn", "city"] = "drawn"
     distance_m: float = 600.0  # straight line start to goal
     tolerance_m: float = 50.0  # the distance varies uniformly by up to this much
     min_clearance_m: float = 15.0  # of both points from every obstacle and the map-edge wall
@@ -31,6 +38,8 @@ class MissionDraw:
     runway_clearance_m: float = 5.0
 
     def __post_init__(self) -> None:
+        if self.source not in ("drawn", "city"):
+            raise ConfigError(f"--mission {self.source!r}: expected 'drawn' or 'city'")
         if not (math.isfinite(self.distance_m) and self.distance_m > 0):
             raise ConfigError(f"--distance-m {self.distance_m}: expected a distance > 0 m")
         if not 0 <= self.tolerance_m < self.distance_m:
@@ -49,7 +58,12 @@ def drawn_mission(
     """`scenario` flying `seed`'s drawn mission in `city` (generated from `seed`): a free start
     and goal `draw.distance_m` apart, heading toward the goal, the city's altitude unless the
     scenario sets one; and where (the row's start, goal, altitude and heading columns). What
-    a sweep's run flies, and a sim3d.envs episode with the same seed."""
+    a sweep's run flies, and a sim3d.envs episode with the same seed.
+
+    With ``draw.source == "city"`` the mission is the city's default (the scenario's own
+    [mission] keys still apply over it); a city without one is a `MissionError`."""
+    if draw.source == "city":
+        return _city_mission(scenario, city, seed)
     altitude_m = scenario.mission.altitude_m
     if altitude_m is None:
         altitude_m = city.mission.altitude_m if city.mission is not None else 30.0
@@ -72,6 +86,31 @@ def drawn_mission(
         "heading_deg": heading_deg,
     }
     return dataclasses.replace(scenario, seed=seed, mission=mission), where
+
+
+def _city_mission(scenario: Scenario, city, seed: int) -> tuple[Scenario, dict[str, float]]:
+    from sim3d.errors import MissionError
+
+    if city.mission is None:
+        raise MissionError(
+            f"city {city.name!r} has no default mission to fly: sweep it with --mission drawn"
+        )
+    own, default = scenario.mission, city.mission
+
+    def pick(name: str):
+        value = getattr(own, name)
+        return getattr(default, name) if value is None else value
+
+    goal = tuple(pick("waypoints")[-1])
+    where = {
+        "start_north_m": float(pick("start_north_m")),
+        "start_east_m": float(pick("start_east_m")),
+        "goal_north_m": float(goal[0]),
+        "goal_east_m": float(goal[1]),
+        "altitude_m": float(pick("altitude_m")),
+        "heading_deg": float(pick("heading_deg")),
+    }
+    return dataclasses.replace(scenario, seed=seed), where
 
 
 def draw_start_goal(

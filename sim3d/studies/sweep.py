@@ -29,7 +29,7 @@ from sim3d.cities.registry import resolve_city_spec
 from sim3d.cities.spec import CitySpec, check_keys_used
 from sim3d.config.scenario import Scenario, override
 from sim3d.errors import ConfigError, UnknownNameError
-from sim3d.studies.mission_draw import MissionDraw, draw_start_goal, drawn_mission
+from sim3d.studies.mission_draw import MissionDraw, drawn_mission
 from sim3d.studies.provenance import code_identity
 from sim3d.studies.sweep_row import ERROR, PARAM_PREFIX, SweepRow, result_columns
 from sim3d.tomlconfig import RENAMED_KEYS, parse_override, replace_dotted
@@ -230,10 +230,7 @@ class SweepPlan:
 
         task = self.first_task()
         city = generate_city(task.city_spec, task.seed)
-        altitude_m = task.scenario.mission.altitude_m
-        if altitude_m is None:
-            altitude_m = city.mission.altitude_m if city.mission is not None else 30.0
-        draw_start_goal(city, task.seed, altitude_m, task.draw)
+        drawn_mission(task.scenario, city, task.seed, task.draw)  # or the city's has none
 
     def tasks(self) -> list[SweepTask]:
         """Every (setting, run) task, run-major so a partial sweep has every setting alike."""
