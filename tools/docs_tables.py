@@ -339,11 +339,42 @@ def headline() -> str:
         float(r.time_s) for r in by["controller_preset=robust_3d"] if r.outcome == "reached"
     )
     return (
-        f"Over {n} unseen grid_a cities (600 m missions, calm air, 10 m/s) the paper's law as\n"
-        f"published reaches the goal in {parts['paper'][1]} of missions, the default\n"
+        f"Over {n} unseen grid_a cities (600 m missions, one leg, calm air, 10 m/s) the paper's\n"
+        f"law as published reaches the goal in {parts['paper'][1]} of missions, the default\n"
         f"`robust_3d` preset in {parts['robust_3d'][1]} (median flight {median_s:.0f} s;\n"
-        f"[docs/variants.md](docs/variants.md), rows in `{_rel(folder)}`)."
+        f"[docs/variants.md](docs/variants.md), rows in `{_rel(folder)}`).\n\n"
+        + _outside_headline()
     )
+
+
+WHERE = DATA / "where_users_fly"  # issue 18's baseline: the default law outside that distribution
+
+
+def _rate(rows) -> str:
+    k, n = sum(r.outcome == "reached" for r in rows), len(rows)
+    lo, hi = wilson_interval(k, n)
+    return f"{k / n:.1%} [{lo:.1%}, {hi:.1%}] of {n}"
+
+
+def _outside_headline() -> str:
+    """The README's second sentence: `robust_3d` where users fly, beside the calm figure."""
+    rows = {name: read_results(WHERE / name / "results.csv") for name in WHERE_SWEEPS}
+    return (
+        "Outside that distribution it does worse (work in progress): `sim3d fly`'s own mission\n"
+        "(two waypoints, ~1.3 km across the grid) over unseen grid_a seeds reaches its goal in\n"
+        f"{_rate(rows['default_mission'])}; 600 m missions in a 5 m/s wind with light turbulence\n"
+        f"(four directions) {_rate(rows['wind_5_light'])}, in a steady 7 m/s wind\n"
+        f'{_rate(rows["wind_7"])} ([docs/variants.md](docs/variants.md), "Where users fly").'
+    )
+
+
+WHERE_SWEEPS = ("default_mission", "wind_5_light", "wind_7")
+
+
+def where_users_fly() -> str:
+    folders = [WHERE / name for name in WHERE_SWEEPS]
+    tables = [study_report.table(f) for f in folders]
+    return "\n\n".join(tables) + "\n\n" + _code_line(*folders)
 
 
 # --- docs/cities.md ----------------------------------------------------------------------------
@@ -427,6 +458,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "study"): variants,
     ("docs/variants.md", "gallery"): gallery,
     ("docs/variants.md", "tuning_map"): tuning_map,
+    ("docs/variants.md", "where_users_fly"): where_users_fly,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
