@@ -357,6 +357,12 @@ CASES = [
         "--runs 100000000 x 2 settings = 200,000,000 missions: expected at most 1,000,000",
     ),
     (
+        "sweep-city-mission-and-distance",
+        ["sweep", "--mission", "city", "--distance-m", "300", "--out", "sw"],
+        CONFIG,
+        "--mission city and --distance-m: the city's own mission has its own start and goal",
+    ),
+    (
         "sweep-renamed-param",
         ["sweep", "--param", "controller.bank_limit_rad=0.5,0.6", "--out", "sw"],
         UNKNOWN,

@@ -72,16 +72,19 @@ def add_parser(subparsers) -> None:
         help="drawn: a random free start and goal per run (the options below); city: every "
         "run flies its city's own default mission (sim3d fly's), in the city of its seed",
     )
-    p.add_argument("--distance-m", type=float, default=d.distance_m, help="start to goal")
-    p.add_argument("--tolerance-m", type=float, default=d.tolerance_m, help="+- on distance")
+    # The draw's options default to None, so that one given with --mission city is refused.
+    p.add_argument("--distance-m", type=float, help=f"start to goal (default: {d.distance_m:g})")
+    p.add_argument("--tolerance-m", type=float, help=f"+- on distance (default: {d.tolerance_m:g})")
     p.add_argument(
-        "--min-clearance-m", type=float, default=d.min_clearance_m, help="of start and goal"
+        "--min-clearance-m",
+        type=float,
+        help=f"of start and goal (default: {d.min_clearance_m:g})",
     )
     p.add_argument(
         "--runway-m",
         type=float,
-        default=d.runway_m,
-        help=f"free straight run ahead of the start (clearance {d.runway_clearance_m:g} m)",
+        help=f"free straight run ahead of the start (default: {d.runway_m:g}, clearance "
+        f"{d.runway_clearance_m:g} m)",
     )
     p.add_argument("--scenario", type=Path, help="base scenario file (.toml)")
     p.add_argument("--resume", action="store_true", help="continue the sweep in DIR")
@@ -103,8 +106,11 @@ def plan_from_args(args: argparse.Namespace) -> SweepPlan:
     fixed = scenario_keys(args)
     params = tuple(parse_param(text) for text in args.param)
     ablations = tuple(check_ablation(a) for a in args.ablate)
+    d = MissionDraw()
+    given = {name: getattr(args, name) for name in _DRAW_OPTIONS}
     draw = MissionDraw(
-        args.mission, args.distance_m, args.tolerance_m, args.min_clearance_m, args.runway_m
+        args.mission,
+        *(getattr(d, name) if v is None else v for name, v in given.items()),
     )
     plan = SweepPlan(
         base, tuple(fixed), params, make_settings(params, ablations), args.runs, args.seed, draw
@@ -114,8 +120,18 @@ def plan_from_args(args: argparse.Namespace) -> SweepPlan:
     return plan
 
 
+_DRAW_OPTIONS = ("distance_m", "tolerance_m", "min_clearance_m", "runway_m")  # MissionDraw order
+
+
 def _refuse_conflicts(args: argparse.Namespace) -> None:
     """Options that contradict each other: one line, before anything is done."""
+    given = [name for name in _DRAW_OPTIONS if getattr(args, name) is not None]
+    if args.mission == "city" and given:
+        option = "--" + given[0].replace("_", "-")
+        raise ConfigError(
+            f"--mission city and {option}: the city's own mission has its own start and goal; "
+            "give one of them"
+        )
     if args.resume and args.force:
         raise ConfigError(
             "--resume and --force: continue the sweep in --out, or start it again over it; "
