@@ -228,7 +228,8 @@ def _summary_text(flight, record_path: Path | None, args) -> str:
         f"  path {m.path_length_m:.0f} m (straight line {m.straight_line_m:.0f} m), "
         f"min clearance {m.min_clearance_m:.1f} m, goal distance {m.goal_distance_m:.0f} m, "
         f"waypoints {m.waypoints_reached}/{len(flight.mission.waypoints_ne_m)}",
-        "  modes: " + ", ".join(f"{k} {t:.0f} s" for t, k in active),
+        "  modes: "
+        + ", ".join(f"{k} {t:.0f} s" if t >= 1 else f"{k} {t:.1f} s" for t, k in active),
     ]
     if record_path is not None:
         lines.append(f"  recording: {record_path}   open it with:  rerun {record_path}")
