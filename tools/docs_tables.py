@@ -434,7 +434,15 @@ def stages() -> str:
 
 def ray_engines() -> str:
     """The paired PyBullet / Embree sweep, and each engine's speed from its rows' wall times."""
-    folder = DATA / "benchmarks" / "ray_engine_ab"
+    return _paired_with_speed(DATA / "benchmarks" / "ray_engine_ab")
+
+
+def ray_count() -> str:
+    """The paired 5-ray / 1-ray sweep (docs/rangefinder.md), with each setting's speed."""
+    return _paired_with_speed(DATA / "rangefinder" / "ray_count")
+
+
+def _paired_with_speed(folder: Path) -> str:
     speed = []
     for setting, rows in _rows_by_setting(folder).items():
         sim_s = sum(float(r.time_s or 0.0) for r in rows)
@@ -467,6 +475,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/cities.md", "helsinki"): helsinki,
     ("docs/benchmarks.md", "ray_engines"): ray_engines,
     ("docs/benchmarks.md", "stages"): stages,
+    ("docs/rangefinder.md", "ray_count"): ray_count,
 }
 
 
