@@ -385,3 +385,32 @@ def test_city_missions_need_a_city_with_one(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "city 'bare' has no default mission to fly: sweep it with --mission drawn" in err
     assert "Traceback" not in err and not (tmp_path / "sw").exists()
+
+
+# --- the worker's city cache -----------------------------------------------------------------
+
+
+def test_a_worker_generates_a_run_s_city_once_and_flies_it_the_same(monkeypatch):
+    import sim3d.studies.sweep as sweep_module
+
+    calls = []
+
+    def counting(spec, seed):
+        from sim3d.cities.generate import generate_city
+
+        calls.append(seed)
+        return generate_city(spec, seed)
+
+    monkeypatch.setattr(sweep_module, "_CITIES", {})
+    plan = small_plan(runs=2)  # two settings of each run, run-major
+    tasks = plan.tasks()
+    cities = [sweep_module._worker_city(t.city_spec, t.seed, counting) for t in tasks]
+    assert calls == [tasks[0].seed, tasks[2].seed]  # one generation per run, not per setting
+    assert cities[0] is cities[1] and cities[2] is cities[3] and cities[0] is not cities[2]
+    assert len(sweep_module._CITIES) <= sweep_module._CITIES_KEPT
+    # A reused city flies as a fresh one: the same row, bit for bit (wall time aside).
+    first = run_task(tasks[0])
+    again = run_task(tasks[0])  # its city now comes from the cache
+    monkeypatch.setattr(sweep_module, "_CITIES", {})
+    fresh = run_task(tasks[0])
+    assert comparable([first]) == comparable([again]) == comparable([fresh])

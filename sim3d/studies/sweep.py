@@ -272,6 +272,22 @@ class SweepPlan:
 
 RESULT_COLUMNS = result_columns()
 
+# The cities this worker generated last, by (spec, seed): run i is the same city in every
+# setting, and a worker often flies several settings of one run in a row (tasks are run-major),
+# so it generates that city once. A City is never changed by a flight. Two, for interleaving.
+_CITIES: dict[tuple[CitySpec, int], Any] = {}
+_CITIES_KEPT = 2
+
+
+def _worker_city(spec: CitySpec, seed: int, generate):
+    key = (spec, seed)
+    city = _CITIES.get(key)
+    if city is None:
+        while len(_CITIES) >= _CITIES_KEPT:
+            del _CITIES[next(iter(_CITIES))]  # the oldest
+        city = _CITIES[key] = generate(spec, seed)
+    return city
+
 
 def run_task(task: SweepTask) -> SweepRow:
     """Fly one task's mission in this process -> its row. Never raises for a failed mission:
@@ -283,7 +299,7 @@ def run_task(task: SweepTask) -> SweepRow:
     drawn: dict[str, Any] = {}
     t0 = time.perf_counter()
     try:
-        city = generate_city(task.city_spec, task.seed)
+        city = _worker_city(task.city_spec, task.seed, generate_city)
         drawn["city"] = city.name
         scenario, where = drawn_mission(task.scenario, city, task.seed, task.draw)
         drawn.update(where)
