@@ -161,6 +161,11 @@ class GuidanceConfig:
     # toward the waypoint (s); and limit how fast the autopilot's roll may change (rad/s).
     return_delay_s: float = 0.0
     autopilot_roll_rate_radps: float = math.inf
+    # The waypoint autopilot steers the ground track (the course of the GPS velocity) at the
+    # waypoint instead of the nose (the paper's heading): in a crosswind the nose is crabbed
+    # into the wind and a heading-steered path bends downwind. Below 1 m/s ground speed the
+    # course is undefined and the heading is used.
+    track_navigation: bool = False
     # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
     d_safe_turn_radii: float = 0.0
@@ -224,7 +229,12 @@ class GuidanceConfig:
         for name in ("rate_horizon_m", "autopilot_roll_rate_radps"):
             v = getattr(self, name)
             require(name, v, isinstance(v, int | float) and v > 0.0, "a number > 0 (inf = off)")
-        for name in ("filtering_enabled", "transform_enabled", "attitude_rate_term"):
+        for name in (
+            "filtering_enabled",
+            "transform_enabled",
+            "attitude_rate_term",
+            "track_navigation",
+        ):
             v = getattr(self, name)
             require(name, v, isinstance(v, bool), "true or false")
         for name, typ in (

@@ -24,6 +24,9 @@ from .logic import LogicController, LogicMode
 from .pid import PID
 from .waypoint import HeadingAutopilot, WaypointList
 
+# Below this ground speed the course is undefined: track navigation falls back on the heading.
+_MIN_COURSE_SPEED_MPS = 1.0
+
 
 @dataclass(frozen=True, slots=True)
 class BeamSignals:
@@ -140,13 +143,15 @@ class GuidanceLaw:
         heading_rad: float,
         height_agl_m: float,
         dt_s: float,
+        velocity_ned_mps: np.ndarray | Sequence[float] | None = None,
     ) -> GuidanceOutput:
         """One control tick.
 
         pulse_times_s (K,) s, non-decreasing, the pulses since the last tick (K may be 0);
         ranges_m (K, 2) m, columns [left, right], NaN = no return; roll, pitch and heading in
         rad (NED Euler angles); position_ned_m (3,); height_agl_m (NaN if unknown: no ground
-        rejection); dt_s the time since the last tick (PIDs, rate of the beams' tilt).
+        rejection); dt_s the time since the last tick (PIDs, rate of the beams' tilt);
+        velocity_ned_mps (3,) the GPS velocity, m/s (used by `track_navigation`; None: unknown).
         """
         roll_rad, pitch_rad, heading_rad = float(roll_rad), float(pitch_rad), float(heading_rad)
         height_agl_m, dt_s = float(height_agl_m), float(dt_s)
@@ -174,7 +179,12 @@ class GuidanceLaw:
 
         if self.waypoints.update(north, east):
             self.autopilot.reset()
-        phi_ap = self.autopilot.step(self.waypoints.current, north, east, heading_rad, dt_s)
+        steer_rad = heading_rad
+        if self.config.track_navigation and velocity_ned_mps is not None:
+            v_n, v_e = float(velocity_ned_mps[0]), float(velocity_ned_mps[1])
+            if math.hypot(v_n, v_e) > _MIN_COURSE_SPEED_MPS:
+                steer_rad = math.atan2(v_e, v_n)  # the course over the ground
+        phi_ap = self.autopilot.step(self.waypoints.current, north, east, steer_rad, dt_s)
 
         beams = []
         for f, cond, pid, st in zip(

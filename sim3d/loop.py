@@ -250,6 +250,7 @@ class ClosedLoop:
             state.yaw_rad,
             state.height_agl_m,
             self.tick_s,
+            state.vel_ned_mps,  # the GPS velocity (track navigation)
         )
         # 4. Outcome and metrics. One sweep of the aircraft's sphere along the tick's path
         # serves the collision test (nothing tunnels between physics steps, at any rate), the

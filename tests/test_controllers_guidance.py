@@ -245,3 +245,20 @@ def test_d_safe_grows_to_the_turn_radii_asked_for():
     assert fixed.error_m == 0.0 and fixed.pid_output_rad == 0.0
     small = dataclasses.replace(PAPER, d_safe_turn_radii=1.0)  # 17.7 m < 50 m: no change
     assert small.effective_d_safe_m == 50.0
+
+
+def test_track_navigation_steers_the_course_not_the_crabbed_nose():
+    # Waypoint due north, nose due north, but a crosswind from the west carries the aircraft
+    # north-east (course 30 deg). Heading steering sees no error; track steering turns left.
+    wp = [[1000.0, 0.0]]
+    vel = np.array([10.0 * math.cos(math.radians(30)), 10.0 * math.sin(math.radians(30)), 0.0])
+    args = ([], np.empty((0, 2)), 0.0, 0.0, [0.0, 0.0, -30.0], 0.0, 30.0, DT)
+    by_heading = GuidanceLaw(PAPER, wp).step(*args, vel)
+    assert by_heading.phi_ap_rad == pytest.approx(0.0, abs=1e-12)
+    track = dataclasses.replace(PAPER, track_navigation=True)
+    by_track = GuidanceLaw(track, wp).step(*args, vel)
+    assert by_track.phi_ap_rad < -0.1  # left, toward the waypoint's bearing
+    # Hovering over the ground (no course), or no GPS velocity: the heading, as the paper.
+    still = GuidanceLaw(track, wp).step(*args, np.array([0.5, 0.5, 0.0]))
+    blind = GuidanceLaw(track, wp).step(*args)
+    assert still.phi_ap_rad == blind.phi_ap_rad == pytest.approx(0.0, abs=1e-12)
