@@ -377,6 +377,27 @@ def where_users_fly() -> str:
     return "\n\n".join(tables) + "\n\n" + _code_line(*folders)
 
 
+def track_navigation() -> str:
+    """The track-navigation variant in 5 m/s wind: per direction, then pooled and paired."""
+    folder = WHERE / "track_nav_wind_5"
+    on, off = "controller.track_navigation=True", "controller.track_navigation=False"
+    pairs: dict[tuple[int, str], dict[str, bool]] = {}
+    for row in read_results(folder / "results.csv"):
+        direction, variant = row.setting.split(";")
+        pairs.setdefault((row.run, direction), {})[variant] = row.outcome == "reached"
+    k_on = sum(p[on] for p in pairs.values())
+    k_off = sum(p[off] for p in pairs.values())
+    gained = sum(p[on] and not p[off] for p in pairs.values())
+    lost = sum(p[off] and not p[on] for p in pairs.values())
+    n, p = len(pairs), study_report.sign_test_p(gained, lost)
+    return (
+        study_report.table(folder)
+        + f"\n\nPooled over the four directions ({n} missions each way): heading steering "
+        f"{k_off / n:.1%}, track steering {k_on / n:.1%}; paired, track steering gains {gained} "
+        f"and loses {lost} (exact sign test, two-sided p = {p:.3f}).\n\n" + _code_line(folder)
+    )
+
+
 # --- docs/cities.md ----------------------------------------------------------------------------
 
 CITIES = DATA / "cities"
@@ -467,6 +488,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "gallery"): gallery,
     ("docs/variants.md", "tuning_map"): tuning_map,
     ("docs/variants.md", "where_users_fly"): where_users_fly,
+    ("docs/variants.md", "track_navigation"): track_navigation,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
