@@ -379,21 +379,39 @@ def where_users_fly() -> str:
 
 def track_navigation() -> str:
     """The track-navigation variant in 5 m/s wind: per direction, then pooled and paired."""
-    folder = WHERE / "track_nav_wind_5"
-    on, off = "controller.track_navigation=True", "controller.track_navigation=False"
+    return _pooled_pair(
+        WHERE / "track_nav_wind_5",
+        ("controller.track_navigation=False", "heading steering"),
+        ("controller.track_navigation=True", "track steering"),
+    )
+
+
+def wide_v() -> str:
+    """A 60 deg V against 40 deg, both with track navigation, in the same wind."""
+    return _pooled_pair(
+        WHERE / "wide_v_wind_5",
+        ("sensor.alpha_deg=40", "the 40 deg V"),
+        ("sensor.alpha_deg=60", "a 60 deg V"),
+    )
+
+
+def _pooled_pair(folder: Path, base: tuple[str, str], variant: tuple[str, str]) -> str:
+    """A sweep of direction x two values: its table, then the two values pooled over the
+    directions and paired mission by mission."""
     pairs: dict[tuple[int, str], dict[str, bool]] = {}
     for row in read_results(folder / "results.csv"):
-        direction, variant = row.setting.split(";")
-        pairs.setdefault((row.run, direction), {})[variant] = row.outcome == "reached"
-    k_on = sum(p[on] for p in pairs.values())
+        direction, value = row.setting.split(";")
+        pairs.setdefault((row.run, direction), {})[value] = row.outcome == "reached"
+    (off, off_name), (on, on_name) = base, variant
     k_off = sum(p[off] for p in pairs.values())
+    k_on = sum(p[on] for p in pairs.values())
     gained = sum(p[on] and not p[off] for p in pairs.values())
     lost = sum(p[off] and not p[on] for p in pairs.values())
     n, p = len(pairs), study_report.sign_test_p(gained, lost)
     return (
         study_report.table(folder)
-        + f"\n\nPooled over the four directions ({n} missions each way): heading steering "
-        f"{k_off / n:.1%}, track steering {k_on / n:.1%}; paired, track steering gains {gained} "
+        + f"\n\nPooled over the four directions ({n} missions each way): {off_name} "
+        f"{k_off / n:.1%}, {on_name} {k_on / n:.1%}; paired, {on_name} gains {gained} "
         f"and loses {lost} (exact sign test, two-sided p = {p:.3f}).\n\n" + _code_line(folder)
     )
 
@@ -489,6 +507,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "tuning_map"): tuning_map,
     ("docs/variants.md", "where_users_fly"): where_users_fly,
     ("docs/variants.md", "track_navigation"): track_navigation,
+    ("docs/variants.md", "wide_v"): wide_v,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
