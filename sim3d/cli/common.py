@@ -77,6 +77,8 @@ def _default_text(key: str, default: Any) -> str:
 
 
 def _show(value: Any) -> str:
+    if isinstance(value, bool):  # as a TOML value is written, the way the option takes it
+        return str(value).lower()
     if isinstance(value, float) and math.isfinite(value):
         return f"{value:g}"
     return str(value)
