@@ -95,20 +95,19 @@ def _city_mission(scenario: Scenario, city, seed: int) -> tuple[Scenario, dict[s
         raise MissionError(
             f"city {city.name!r} has no default mission to fly: sweep it with --mission drawn"
         )
-    own, default = scenario.mission, city.mission
+    # The flight's own resolution (the scenario's keys over the city's, every point checked
+    # free), so the row records what flies.
+    from sim3d.config.flight import resolve_mission
 
-    def pick(name: str):
-        value = getattr(own, name)
-        return getattr(default, name) if value is None else value
-
-    goal = tuple(pick("waypoints")[-1])
+    mission = resolve_mission(scenario.mission, city)
+    goal_north_m, goal_east_m = (float(v) for v in mission.waypoints_ne_m[-1])
     where = {
-        "start_north_m": float(pick("start_north_m")),
-        "start_east_m": float(pick("start_east_m")),
-        "goal_north_m": float(goal[0]),
-        "goal_east_m": float(goal[1]),
-        "altitude_m": float(pick("altitude_m")),
-        "heading_deg": float(pick("heading_deg")),
+        "start_north_m": mission.start_north_m,
+        "start_east_m": mission.start_east_m,
+        "goal_north_m": goal_north_m,
+        "goal_east_m": goal_east_m,
+        "altitude_m": mission.altitude_m,
+        "heading_deg": math.degrees(mission.heading_rad),
     }
     return dataclasses.replace(scenario, seed=seed), where
 
