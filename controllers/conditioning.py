@@ -18,20 +18,26 @@ INF = math.inf
 
 
 def body_hit_point(
-    range_m: float, alpha_rad: float, side: int, depression_rad: float = 0.0
+    range_m: float,
+    alpha_rad: float,
+    side: int,
+    depression_rad: float = 0.0,
+    pan_rad: float = 0.0,
 ) -> tuple[float, float, float]:
     """Eq. 2: the hit point (x_b, y_b, z_b) m in the body frame.
 
     The paper's beams lie in the wing plane (z_b = 0); the depression variant pitches both
-    down by `depression_rad` (z_b > 0, below the wing plane).
+    down by `depression_rad` (z_b > 0, below the wing plane); a pan mount turns both about
+    body z by `pan_rad` (positive toward the right wing), so a beam's azimuth from the nose is
+    side * alpha / 2 + pan.
     """
-    half = 0.5 * alpha_rad
     horizontal = math.cos(depression_rad) * range_m
-    return (
-        math.cos(half) * horizontal,
-        side * math.sin(half) * horizontal,
-        math.sin(depression_rad) * range_m,
-    )
+    z_b = math.sin(depression_rad) * range_m
+    if pan_rad == 0.0:  # the paper's fixed beams (kept apart: the same numbers as ever)
+        half = 0.5 * alpha_rad
+        return math.cos(half) * horizontal, side * math.sin(half) * horizontal, z_b
+    azimuth = side * 0.5 * alpha_rad + pan_rad
+    return math.cos(azimuth) * horizontal, math.sin(azimuth) * horizontal, z_b
 
 
 def body_to_level(
@@ -97,7 +103,8 @@ class BeamConditioner:
     level (the paper's 2D simplification: D_ned = range, times the cosine of a mount
     depression if any; z_h = 0, no ground rejection);
     `attitude_rate_term` adds D * d(scale)/dt to the rate, so the rate of D_ned is that of the
-    horizontal distance, not of the slant range that the beam's tilt also changes.
+    horizontal distance, not of the slant range that the beam's tilt also changes. `pan_rad`
+    is the pan mount's reported angle (0: the paper's body-fixed beams).
     """
 
     def __init__(
@@ -124,6 +131,8 @@ class BeamConditioner:
         self.attitude_rate_term = attitude_rate_term
         self.rate_deadband_mps = rate_deadband_mps
         self.rate_horizon_m = rate_horizon_m
+        self.depression_rad = depression_rad
+        self._pan_rad = 0.0
         self._x_b, self._y_b, self._z_b = body_hit_point(1.0, alpha_rad, side, depression_rad)
         self.reset()
 
@@ -138,7 +147,13 @@ class BeamConditioner:
         pitch_rad: float,
         height_agl_m: float,
         dt_s: float,
+        pan_rad: float = 0.0,
     ) -> tuple[float, float, float, float, bool, float, float, float, float]:
+        if pan_rad != self._pan_rad:  # the pan mount turned the beam: eq. 2's unit vector
+            self._pan_rad = pan_rad
+            self._x_b, self._y_b, self._z_b = body_hit_point(
+                1.0, self.alpha_rad, self.side, self.depression_rad, pan_rad
+            )
         if self.transform_enabled:
             ux, uy, uz = body_to_level(self._x_b, self._y_b, self._z_b, roll_rad, pitch_rad)
             scale = math.hypot(ux, uy)

@@ -166,6 +166,11 @@ class GuidanceConfig:
     # into the wind and a heading-steered path bends downwind. Below 1 m/s ground speed the
     # course is undefined and the heading is used.
     track_navigation: bool = False
+    # The beams follow the ground track: the law commands the rangefinders' pan mount (hardware,
+    # sim3d/sensors/pan_mount.py) to the crab angle, the course of the GPS velocity less the
+    # heading, so the V looks where the aircraft goes, not where its nose points; eq. 2 uses the
+    # angle the mount reports. Below 1 m/s ground speed the mount is commanded to 0.
+    track_sensing: bool = False
     # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
     d_safe_turn_radii: float = 0.0
@@ -234,6 +239,7 @@ class GuidanceConfig:
             "transform_enabled",
             "attitude_rate_term",
             "track_navigation",
+            "track_sensing",
         ):
             v = getattr(self, name)
             require(name, v, isinstance(v, bool), "true or false")

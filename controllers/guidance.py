@@ -59,6 +59,7 @@ class GuidanceOutput:
     mission_complete: bool
     left: BeamSignals
     right: BeamSignals
+    pan_cmd_rad: float = 0.0  # the rangefinders' pan mount command (track_sensing); 0 = fixed
 
 
 class GuidanceLaw:
@@ -144,6 +145,7 @@ class GuidanceLaw:
         height_agl_m: float,
         dt_s: float,
         velocity_ned_mps: np.ndarray | Sequence[float] | None = None,
+        pan_rad: float = 0.0,
     ) -> GuidanceOutput:
         """One control tick.
 
@@ -151,7 +153,9 @@ class GuidanceLaw:
         ranges_m (K, 2) m, columns [left, right], NaN = no return; roll, pitch and heading in
         rad (NED Euler angles); position_ned_m (3,); height_agl_m (NaN if unknown: no ground
         rejection); dt_s the time since the last tick (PIDs, rate of the beams' tilt);
-        velocity_ned_mps (3,) the GPS velocity, m/s (used by `track_navigation`; None: unknown).
+        velocity_ned_mps (3,) the GPS velocity, m/s (used by `track_navigation` and
+        `track_sensing`; None: unknown); pan_rad the angle the rangefinders' pan mount reports
+        (0 for body-fixed beams).
         """
         roll_rad, pitch_rad, heading_rad = float(roll_rad), float(pitch_rad), float(heading_rad)
         height_agl_m, dt_s = float(height_agl_m), float(dt_s)
@@ -179,12 +183,15 @@ class GuidanceLaw:
 
         if self.waypoints.update(north, east):
             self.autopilot.reset()
+        course_rad = _course(velocity_ned_mps)  # over the ground; None if unknown or too slow
         steer_rad = heading_rad
-        if self.config.track_navigation and velocity_ned_mps is not None:
-            v_n, v_e = float(velocity_ned_mps[0]), float(velocity_ned_mps[1])
-            if math.hypot(v_n, v_e) > _MIN_COURSE_SPEED_MPS:
-                steer_rad = math.atan2(v_e, v_n)  # the course over the ground
+        if self.config.track_navigation and course_rad is not None:
+            steer_rad = course_rad
+        pan_cmd = 0.0
+        if self.config.track_sensing and course_rad is not None:
+            pan_cmd = math.remainder(course_rad - heading_rad, 2.0 * math.pi)  # the crab angle
         phi_ap = self.autopilot.step(self.waypoints.current, north, east, steer_rad, dt_s)
+        pan_rad = float(pan_rad)
 
         beams = []
         for f, cond, pid, st in zip(
@@ -192,7 +199,7 @@ class GuidanceLaw:
         ):
             r, rate = f.range_m, f.rate_mps
             x_h, y_h, z_h, d_ned, ground, obst, d_rate, e, u_in = cond.condition(
-                r, rate, roll_rad, pitch_rad, height_agl_m, dt_s
+                r, rate, roll_rad, pitch_rad, height_agl_m, dt_s, pan_rad
             )
             u = pid.step(u_in, dt_s)
             beams.append(
@@ -225,5 +232,16 @@ class GuidanceLaw:
             phi_ap,
         )
         return GuidanceOutput(
-            cmd, mode, phi_ap, self.waypoints.index, self.waypoints.done, left, right
+            cmd, mode, phi_ap, self.waypoints.index, self.waypoints.done, left, right, pan_cmd
         )
+
+
+def _course(velocity_ned_mps: np.ndarray | Sequence[float] | None) -> float | None:
+    """The course over the ground (rad from north) of a GPS velocity; None when unknown or
+    slower than `_MIN_COURSE_SPEED_MPS`, where the course is undefined."""
+    if velocity_ned_mps is None:
+        return None
+    v_n, v_e = float(velocity_ned_mps[0]), float(velocity_ned_mps[1])
+    if math.hypot(v_n, v_e) <= _MIN_COURSE_SPEED_MPS:
+        return None
+    return math.atan2(v_e, v_n)

@@ -34,6 +34,7 @@ from sim3d.errors import AircraftError
 from sim3d.outcome import Flight, MissionMetrics, MissionResult, Outcome
 from sim3d.output.recorder import NullRecorder, Recorder
 from sim3d.sensors.faults import fault_injector
+from sim3d.sensors.pan_mount import PanMount
 from sim3d.sensors.rangefinder import Rangefinders, RangeScan
 from sim3d.state import AircraftState
 from sim3d.vehicle.model import FlightModel, FlightStart
@@ -165,6 +166,9 @@ class ClosedLoop:
     def __init__(self, config, fdm, sensor, law, world, recorder, wind=None, faults=None):
         self.config, self.city, self.mission = config, config.city, config.mission
         self.fdm, self.sensor, self.law, self.world = fdm, sensor, law, world
+        self.mount = PanMount(
+            math.radians(config.sensor.pan_limit_deg), math.radians(config.sensor.pan_rate_dps)
+        )  # the beams' pan servo: at 0 (body-fixed) unless the law commands it
         self.recorder: Recorder = recorder
         self.wind = wind  # sim3d.environment.wind.WindDriver, or None in calm air
         self.faults = faults  # sim3d.sensors.faults.FaultInjector, or None without faults
@@ -177,6 +181,7 @@ class ClosedLoop:
     def start(self) -> None:
         m = self.mission
         self.state = self.fdm.reset(_flight_start(m, self.config.wind))
+        self.mount.reset(self.state.time_s)
         self.fdm.set_bank_limit(self.law.config.bank_limit_rad)
         if self.wind is not None:
             self.wind.start()
@@ -234,7 +239,9 @@ class ClosedLoop:
         if not _plausible(state):
             self.outcome, self.ended = Outcome.DIVERGED, True
             return None
-        # 2. Sensors: every pulse since the last tick, in one batch of rays.
+        # 2. Sensors: every pulse since the last tick, in one batch of rays, posed with the
+        # pan mount's angle at each pulse.
+        self.mount.advance(state.time_s)
         scan = self._scan(times, positions, attitudes)
         roll_rad, pitch_rad = state.roll_rad, state.pitch_rad
         if self.faults is not None:  # what faulty devices tell the flight software
@@ -250,8 +257,10 @@ class ClosedLoop:
             state.yaw_rad,
             state.height_agl_m,
             self.tick_s,
-            state.vel_ned_mps,  # the GPS velocity (track navigation)
+            state.vel_ned_mps,  # the GPS velocity (track navigation and sensing)
+            self.mount.angle_rad,  # the pan servo's position feedback
         )
+        self.mount.command(out.pan_cmd_rad)
         # 4. Outcome and metrics. One sweep of the aircraft's sphere along the tick's path
         # serves the collision test (nothing tunnels between physics steps, at any rate), the
         # clearance metric and the recorder. Its search radius shrinks with the flight's
@@ -330,7 +339,8 @@ class ClosedLoop:
         pulse_t = self.sensor.pulse_times(times[0], times[-1])
         pos = np.column_stack([np.interp(pulse_t, times, positions[:, j]) for j in range(3)])
         rpy = np.column_stack([np.interp(pulse_t, times, attitudes[:, j]) for j in range(3)])
-        rays = self.sensor.rays(pulse_t, pos, rpy)
+        pan = self.mount.angles_at(pulse_t) if self.mount.moving else None
+        rays = self.sensor.rays(pulse_t, pos, rpy, pan)
         # No containment test: the mount is in free air until the loop detects a collision.
         hits = self.world.cast_rays(
             rays.origins_ned_m,

@@ -31,6 +31,7 @@ import numpy as np
 
 from sim3d.cities.model import ObstacleKind
 from sim3d.frames import body_to_ned_matrices
+from sim3d.sensors.beam_fan import beam_fan_body, pan_matrices
 from sim3d.tomlconfig import finite, require
 
 if TYPE_CHECKING:
@@ -98,6 +99,11 @@ class RangefinderConfig:
     # The Twin Star II's nose, ~0.4 m ahead of its CG (aircraft/twinstar/twinstar.xml puts the
     # CG 0.415 m behind the nose); both devices side by side there, on the body x axis.
     mount_body_m: tuple[float, float, float] = (0.4, 0.0, 0.0)
+    # The pan servo that turns both beams about body z (sim3d/sensors/pan_mount.py: a micro
+    # servo's travel and derated slew rate). It moves only when the flight software commands
+    # it (controller.track_sensing); otherwise the beams are body-fixed, as in the paper.
+    pan_limit_deg: float = 45.0
+    pan_rate_dps: float = 300.0
 
     def __post_init__(self) -> None:
         require(
@@ -177,6 +183,18 @@ class RangefinderConfig:
             self.dropout_rate,
             finite(self.dropout_rate) and (0 <= self.dropout_rate <= 1),
             "in [0, 1]",
+        )
+        require(
+            "pan_limit_deg",
+            self.pan_limit_deg,
+            finite(self.pan_limit_deg) and (0.0 <= self.pan_limit_deg <= 90.0),
+            "in [0, 90] degrees either side of the nose (0 = a fixed mount)",
+        )
+        require(
+            "pan_rate_dps",
+            self.pan_rate_dps,
+            finite(self.pan_rate_dps) and (self.pan_rate_dps > 0.0),
+            "> 0 degrees a second",
         )
         if len(self.mount_body_m) != 3 or not all(math.isfinite(v) for v in self.mount_body_m):
             raise ValueError(
@@ -258,7 +276,7 @@ class Rangefinders:
     def __init__(self, config: RangefinderConfig, rng: np.random.Generator) -> None:
         self.config = config
         self._rng = rng
-        self._fan_body = _beam_fan_body(config)  # (2 * R, 3)
+        self._fan_body = beam_fan_body(config)  # (2 * R, 3)
         self._fan_body_t = np.ascontiguousarray(self._fan_body.T)  # (3, 2 * R)
         self._mount_body_m = np.asarray(config.mount_body_m, dtype=float)
 
@@ -285,9 +303,16 @@ class Rangefinders:
         last = _grid_index_at_or_before(t1_s * rate)
         return np.arange(first, last + 1, dtype=float) / rate
 
-    def rays(self, times_s: np.ndarray, pos_ned_m: np.ndarray, rpy_rad: np.ndarray) -> BeamRays:
+    def rays(
+        self,
+        times_s: np.ndarray,
+        pos_ned_m: np.ndarray,
+        rpy_rad: np.ndarray,
+        pan_rad: np.ndarray | None = None,
+    ) -> BeamRays:
         """Pose the fan at each pulse: `pos_ned_m` (K, 3) of the centre of gravity and
-        `rpy_rad` (K, 3) roll, pitch, yaw at `times_s` (K,). One batch of K * 2 * R rays.
+        `rpy_rad` (K, 3) roll, pitch, yaw at `times_s` (K,), the fan turned about body z by
+        the pan mount's `pan_rad` (K,) (None: body-fixed). One batch of K * 2 * R rays.
         """
         times_s = np.asarray(times_s, dtype=float)
         pos = np.asarray(pos_ned_m, dtype=float)
@@ -298,9 +323,12 @@ class Rangefinders:
                 "one pose per pulse time"
             )
         body_to_ned = body_to_ned_matrices(rpy_rad)  # (K, 3, 3)
+        beams_to_ned = body_to_ned
+        if pan_rad is not None and np.any(pan_rad):
+            beams_to_ned = body_to_ned @ pan_matrices(np.asarray(pan_rad, dtype=float))
         n_fan = self._fan_body.shape[0]
         # (K, 3, 3) @ (3, 2R) -> (K, 3, 2R); the transpose view then copies once, into (K*2R, 3).
-        directions = (body_to_ned @ self._fan_body_t).transpose(0, 2, 1).reshape(k * n_fan, 3)
+        directions = (beams_to_ned @ self._fan_body_t).transpose(0, 2, 1).reshape(k * n_fan, 3)
         mount_ned = body_to_ned @ self._mount_body_m + pos  # (K, 3)
         origins = np.repeat(mount_ned, n_fan, axis=0)
         return BeamRays(times_s, origins, directions, self.rays_per_beam)
@@ -388,30 +416,3 @@ def _nearest_significant(
     first = significant.argmax(axis=1)  # 0 when none: masked to +inf below
     dist = np.where(significant[rows, first], lead[rows, first], np.inf)
     return dist, order[rows, first]
-
-
-def _beam_fan_body(cfg: RangefinderConfig) -> np.ndarray:
-    """(2 * R, 3) unit ray directions in the body frame: per beam, the axis then a ring.
-
-    Each beam's axis is at -alpha/2 (left) and +alpha/2 (right) from the nose, pitched down
-    from the wing plane by `depression_deg` (0: in the wing plane, z_body = 0). The ring's
-    R - 1 rays sit on the footprint's edge, at half the full divergence angle from the axis,
-    evenly spaced in azimuth starting from the axis's own "down" (toward body +z).
-    """
-    half_alpha = math.radians(cfg.alpha_deg) / 2.0
-    dep = math.radians(cfg.depression_deg)
-    half_div = cfg.divergence_mrad * 1e-3 / 2.0
-    n_ring = cfg.divergence_rays - 1
-    rays = []
-    for side in (-1.0, 1.0):  # Beam.LEFT, Beam.RIGHT
-        cd, sd = math.cos(dep), math.sin(dep)
-        axis = np.array([math.cos(half_alpha) * cd, side * math.sin(half_alpha) * cd, sd])
-        # Perpendicular to the axis, in the vertical plane through it (body +z when dep = 0).
-        down = np.array([-math.cos(half_alpha) * sd, -side * math.sin(half_alpha) * sd, cd])
-        across = np.cross(axis, down)
-        rays.append(axis)
-        for i in range(n_ring):
-            az = 2.0 * math.pi * i / n_ring
-            offset = math.cos(az) * down + math.sin(az) * across
-            rays.append(math.cos(half_div) * axis + math.sin(half_div) * offset)
-    return np.array(rays)

@@ -1,0 +1,159 @@
+"""The rangefinders' pan mount (hardware) and track sensing (the law that commands it)."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+
+from sim3d.cities.generate import generate_city
+from sim3d.cities.spec import city_spec_from_mapping
+from sim3d.config.scenario import Scenario, override
+from sim3d.controllers.conditioning import RIGHT, body_hit_point
+from sim3d.controllers.config import ROBUST_3D
+from sim3d.controllers.guidance import GuidanceLaw
+from sim3d.loop import fly
+from sim3d.output.recorder import MemoryRecorder
+from sim3d.sensors.pan_mount import PanMount
+from sim3d.sensors.rangefinder import RangefinderConfig, Rangefinders
+
+
+def test_the_servo_slews_at_its_rate_and_stops_at_its_travel():
+    mount = PanMount(limit_rad=math.radians(45.0), rate_radps=math.radians(300.0))
+    mount.command(math.radians(90.0))  # beyond the travel: clipped to 45 deg
+    assert mount.target_rad == pytest.approx(math.radians(45.0))
+    angle = mount.advance(0.1)  # 0.1 s at 300 deg/s: 30 deg, not yet there
+    assert math.degrees(angle) == pytest.approx(30.0)
+    # Within the step the angle grows linearly from 0.
+    np.testing.assert_allclose(np.degrees(mount.angles_at([0.05, 0.1])), [15.0, 30.0])
+    angle = mount.advance(0.2)  # reaches 45 deg at 0.15 s, then holds
+    assert math.degrees(angle) == pytest.approx(45.0)
+    np.testing.assert_allclose(np.degrees(mount.angles_at([0.125, 0.15, 0.2])), [37.5, 45, 45])
+    mount.command(math.nan)  # a bad command holds the angle
+    assert math.degrees(mount.advance(0.3)) == pytest.approx(45.0)
+    mount.command(math.radians(-45.0))
+    assert math.degrees(mount.advance(0.4)) == pytest.approx(15.0)  # 30 deg back in 0.1 s
+
+
+def test_a_never_commanded_mount_is_body_fixed():
+    mount = PanMount(limit_rad=1.0, rate_radps=1.0)
+    mount.command(0.0)
+    mount.advance(0.02)
+    assert not mount.moving
+    mount.command(0.1)
+    assert mount.moving
+
+
+def test_panned_rays_turn_about_body_z_toward_the_right_wing():
+    """Level, heading north, panned +30 deg: each beam's axis turns 30 deg toward east."""
+    cfg = RangefinderConfig(alpha_deg=40.0, divergence_rays=1)
+    sensor = Rangefinders(cfg, np.random.default_rng(0))
+    pose = (np.array([0.002]), np.zeros((1, 3)), np.zeros((1, 3)))
+    fixed = sensor.rays(*pose)
+    panned = sensor.rays(*pose, np.array([math.radians(30.0)]))
+    az = np.degrees(np.arctan2(panned.directions_ned[:, 1], panned.directions_ned[:, 0]))
+    np.testing.assert_allclose(az, [-20.0 + 30.0, 20.0 + 30.0])
+    np.testing.assert_array_equal(panned.origins_ned_m, fixed.origins_ned_m)  # same mount point
+    # A zero pan is the body-fixed fan, bit for bit.
+    zero = sensor.rays(*pose, np.zeros(1))
+    np.testing.assert_array_equal(zero.directions_ned, fixed.directions_ned)
+
+
+def test_eq2_hit_point_follows_the_pan():
+    alpha = math.radians(40.0)
+    x, y, z = body_hit_point(10.0, alpha, RIGHT, 0.0, math.radians(-20.0))
+    # The right beam at +20 deg, panned -20 deg: straight ahead.
+    assert (x, y, z) == pytest.approx((10.0, 0.0, 0.0), abs=1e-12)
+
+
+def test_track_sensing_commands_the_crab_angle():
+    """Nose north, ground track 30 deg to the right (the wind pushes east): the law asks the
+    mount for +30 deg; without track sensing, for nothing."""
+    velocity = (10.0 * math.cos(math.radians(30.0)), 10.0 * math.sin(math.radians(30.0)), 0.0)
+    args = (np.zeros(0), np.zeros((0, 2)), 0.0, 0.0, np.array([0.0, 0.0, -30.0]), 0.0, 30.0)
+    on = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
+    off = GuidanceLaw(override_config(track_sensing=False), [[1000.0, 0.0]])
+    assert math.degrees(on.step(*args, 0.02, velocity).pan_cmd_rad) == pytest.approx(30.0)
+    assert off.step(*args, 0.02, velocity).pan_cmd_rad == 0.0
+    # Too slow over the ground for a course: the beams come back to the nose.
+    assert on.step(*args, 0.02, (0.5, 0.5, 0.0)).pan_cmd_rad == 0.0
+
+
+def override_config(**fields):
+    return dataclasses.replace(ROBUST_3D, **fields)
+
+
+_OPEN_FIELD = {
+    "name": "open",
+    "layout": "explicit",
+    "extent_east_m": 800.0,
+    "extent_north_m": 800.0,
+    "walls": {"enabled": False},
+    "building": [  # one hut in a corner, far from the flight
+        {"footprint_en_m": [[10, 10], [20, 10], [20, 20], [10, 20]], "height_m": 5.0}
+    ],
+    "mission": {
+        "start_north_m": 100.0,
+        "start_east_m": 400.0,
+        "altitude_m": 30.0,
+        "heading_deg": 0.0,
+        "waypoints": [[700.0, 400.0]],
+    },
+}
+
+
+def _crosswind_flight(track_sensing: bool) -> MemoryRecorder:
+    city = generate_city(city_spec_from_mapping(_OPEN_FIELD, "test"))
+    s = Scenario()
+    for key, value in {
+        "wind.speed_mps": 5.0,
+        "wind.from_deg": 270.0,  # from the west: the track drifts east of the nose
+        "controller.track_navigation": True,
+        "controller.track_sensing": track_sensing,
+        "mission.time_limit_s": 20.0,
+    }.items():
+        s = override(s, key, value, "test")
+    rec = MemoryRecorder()
+    fly(s, city=city, recorder=rec)
+    return rec
+
+
+@pytest.mark.parametrize("track_sensing", [True, False])
+def test_in_a_crosswind_the_v_looks_along_the_track_only_with_track_sensing(track_sensing):
+    """Flown in a 5 m/s wind from the west, steering the track north: the V's centre line (the
+    mean of the two beam axes, in NED) points along the course with track sensing, and along
+    the crabbed nose (about 30 deg off the course) without it."""
+    rec = _crosswind_flight(track_sensing)
+    late = range(len(rec.states) // 2, len(rec.states))  # after the first turn has settled
+    gaps = []
+    for i in late:
+        state, scan = rec.states[i], rec.scans[i]
+        if scan.n_pulses == 0:
+            continue
+        centre = scan.beam_axis_ned[-1].sum(axis=0)
+        v_azimuth = math.atan2(centre[1], centre[0])
+        course = math.atan2(state.vel_ned_mps[1], state.vel_ned_mps[0])
+        gaps.append(math.degrees(math.remainder(v_azimuth - course, 2 * math.pi)))
+    gap = float(np.median(np.abs(gaps)))
+    if track_sensing:
+        assert gap < 3.0
+    else:
+        assert 20.0 < gap < 40.0  # asin(5 / 10) = 30 deg of crab
+
+
+@pytest.mark.parametrize("pan_deg", [0.0, -20.0, 25.0])
+def test_the_law_places_each_hit_with_the_angle_the_mount_reports(pan_deg):
+    """A 20 m return on the right beam (at +20 deg in the V): in the level frame the hit is
+    at azimuth 20 deg + the reported pan, i.e. straight ahead when panned -20 deg."""
+    law = GuidanceLaw(dataclasses.replace(ROBUST_3D, depression_deg=0.0), [[5000.0, 0.0]])
+    out = None
+    for i in range(20):
+        times = (i * 10 + np.arange(10)) * 0.002
+        ranges = np.column_stack([np.full(10, np.nan), np.full(10, 20.0)])
+        pos = np.array([0.0, 0.0, -30.0])
+        out = law.step(times, ranges, 0.0, 0.0, pos, 0.0, 30.0, 0.02, None, math.radians(pan_deg))
+    azimuth = math.degrees(math.atan2(out.right.y_level_m, out.right.x_level_m))
+    assert azimuth == pytest.approx(20.0 + pan_deg, abs=1e-6)
+    assert out.right.horizontal_m == pytest.approx(20.0, abs=0.05)
