@@ -293,11 +293,18 @@ degrees down, so buildings lower than the flight altitude are obstacles rather t
 a block, and a 40 degree bank limit, whose 12 m turn radius fits a 40 m street. The default of
 `sim3d fly`."""
 
+ROBUST_TRACK = replace(ROBUST_3D, track_navigation=True, track_sensing=True)
+"""`robust_3d` flown along the ground track (docs/variants.md, "Where users fly"): the waypoint
+autopilot steers the course over the ground, and the rangefinders' pan mount turns the V to the
+crab angle, so in wind the beams look where the aircraft goes rather than where its nose
+points. In calm air the crab angle is the sideslip's few tenths of a degree."""
+
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
     "jsbsim_tuned": JSBSIM_TUNED,
     "robust": ROBUST,
     "robust_3d": ROBUST_3D,
+    "robust_track": ROBUST_TRACK,
 }
 
 

@@ -81,7 +81,7 @@ def fly_command(
     keys = [(k, v) for k, v in fixed] + setting_keys(setting)
     argv = ["fly", "--city", row.city, "--seed", str(row.seed)]
     for key, value in keys:
-        argv += [f"--{key}", str(value)]
+        argv += [f"--{key}", _option_value(value)]
     argv += ["--mission.start_north_m", repr(row.start_north_m)]
     argv += ["--mission.start_east_m", repr(row.start_east_m)]
     argv += ["--mission.heading_deg", repr(row.heading_deg)]
@@ -89,6 +89,14 @@ def fly_command(
     argv += ["--mission.waypoints", f"[[{row.goal_north_m!r}, {row.goal_east_m!r}]]"]
     recording = ["--record", str(record)] if record is not None else ["--no-record"]
     return [*argv, "--plot", str(figure), *recording, "--force"]
+
+
+def _option_value(value: object) -> str:
+    """A key's value as `sim3d fly` takes it: a sweep writes booleans as Python does (True),
+    the options take TOML's true / false."""
+    if isinstance(value, bool) or value in ("True", "False"):
+        return str(value).lower()
+    return str(value)
 
 
 def main() -> int:
