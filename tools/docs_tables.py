@@ -416,6 +416,77 @@ def _pooled_pair(folder: Path, base: tuple[str, str], variant: tuple[str, str]) 
     )
 
 
+def track_sensing() -> str:
+    """The beams on the pan mount (track sensing) against body-fixed beams, both with track
+    navigation, in the same 5 m/s wind."""
+    return _pooled_pair(
+        WHERE / "track_sense_wind_5",
+        ("controller.track_sensing=False", "beams along the nose"),
+        ("controller.track_sensing=True", "beams along the track"),
+    )
+
+
+# (label, robust_3d's sweep and setting, robust_track's sweep and setting); a setting "*" is
+# every row, else rows whose setting contains it. Pairs are (run, wind direction).
+TRACK_COMPARE = (
+    ("grid_a, calm, one 600 m leg", VARIANTS / "variants_grid_a_3d",
+     "controller_preset=robust_3d", WHERE / "track_calm", "*"),
+    ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", WHERE / "default_mission", "*",
+     WHERE / "track_default_mission", "*"),
+    ("grid_a, 5 m/s wind, light turbulence, 600 m", WHERE / "wind_5_light", "*",
+     WHERE / "track_sense_wind_5", "controller.track_sensing=True"),
+    ("grid_a, 7 m/s steady wind, 600 m", WHERE / "wind_7", "*", WHERE / "track_wind_7", "*"),
+    ("irregular, calm, 600 m", VARIANTS / "variants_irregular_3d",
+     "controller_preset=robust_3d", WHERE / "track_irregular", "*"),
+    ("dense, calm, 600 m", VARIANTS / "variants_dense_3d", "controller_preset=robust_3d",
+     WHERE / "track_dense", "*"),
+)  # fmt: skip
+
+
+def _paired_outcomes(folder: Path, setting: str) -> dict[tuple[int, str], tuple[int, bool]]:
+    """(run, wind direction) -> (city seed, reached) of a sweep's rows of `setting`."""
+    out = {}
+    for row in read_results(folder / "results.csv"):
+        if setting != "*" and setting not in row.setting.split(";"):
+            continue
+        direction = next((p for p in row.setting.split(";") if p.startswith("wind.from_deg")), "")
+        out[(row.run, direction)] = (row.seed, row.reached)
+    return out
+
+
+def robust_track() -> str:
+    """`robust_track` against `robust_3d` on the same missions, everywhere it was flown."""
+    lines = [
+        "| where (unseen cities, root seed 1, 10 m/s) | N | `robust_3d` | `robust_track` | "
+        "gained / lost | p |",
+        "| --- | ---: | --- | --- | --- | ---: |",
+    ]
+    folders = []
+    for label, base_folder, base_setting, new_folder, new_setting in TRACK_COMPARE:
+        if not (new_folder / "results.csv").is_file():
+            continue
+        base = _paired_outcomes(base_folder, base_setting)
+        new = _paired_outcomes(new_folder, new_setting)
+        if base.keys() != new.keys() or any(base[k][0] != new[k][0] for k in base):
+            raise SystemExit(f"{new_folder}: its missions are not those of {base_folder}")
+        folders += [base_folder, new_folder]
+        gained = sum(new[k][1] and not base[k][1] for k in base)
+        lost = sum(base[k][1] and not new[k][1] for k in base)
+        rate = {name: [v[1] for v in rows.values()] for name, rows in (("b", base), ("n", new))}
+        p = study_report.sign_test_p(gained, lost)
+        lines.append(
+            f"| {label} | {len(base)} | {_rate_ci(rate['b'])} | {_rate_ci(rate['n'])} | "
+            f"+{gained} / -{lost} | {p:.3f} |"
+        )
+    return "\n".join([*lines, "", _code_line(*dict.fromkeys(folders))])
+
+
+def _rate_ci(reached: list[bool]) -> str:
+    k, n = sum(reached), len(reached)
+    lo, hi = wilson_interval(k, n)
+    return f"{k / n:.1%} [{lo:.1%}, {hi:.1%}]"
+
+
 # --- docs/cities.md ----------------------------------------------------------------------------
 
 CITIES = DATA / "cities"
