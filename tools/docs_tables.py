@@ -412,7 +412,7 @@ def _pooled_pair(folder: Path, base: tuple[str, str], variant: tuple[str, str]) 
         study_report.table(folder)
         + f"\n\nPooled over the four directions ({n} missions each way): {off_name} "
         f"{k_off / n:.1%}, {on_name} {k_on / n:.1%}; paired, {on_name} gains {gained} "
-        f"and loses {lost} (exact sign test, two-sided p = {p:.3f}).\n\n" + _code_line(folder)
+        f"and loses {lost} (exact sign test, two-sided {_p_text(p)}).\n\n" + _code_line(folder)
     )
 
 
@@ -476,9 +476,13 @@ def robust_track() -> str:
         p = study_report.sign_test_p(gained, lost)
         lines.append(
             f"| {label} | {len(base)} | {_rate_ci(rate['b'])} | {_rate_ci(rate['n'])} | "
-            f"+{gained} / -{lost} | {p:.3f} |"
+            f"+{gained} / -{lost} | {_p_text(p).removeprefix('p = ')} |"
         )
     return "\n".join([*lines, "", _code_line(*dict.fromkeys(folders))])
+
+
+def _p_text(p: float) -> str:
+    return "p < 0.001" if p < 0.001 else f"p = {p:.3f}"
 
 
 def _rate_ci(reached: list[bool]) -> str:
@@ -579,6 +583,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "where_users_fly"): where_users_fly,
     ("docs/variants.md", "track_navigation"): track_navigation,
     ("docs/variants.md", "wide_v"): wide_v,
+    ("docs/variants.md", "track_sensing"): track_sensing,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
