@@ -15,6 +15,9 @@ import math
 LEFT = -1
 RIGHT = 1
 INF = math.inf
+# The closing-only variant: an obstacle counts when it closes faster than this (m/s), well
+# above the rate's noise (about 0.5 m/s at q = 20, controllers/config.py FilterConfig).
+CLOSING_MIN_MPS = 1.0
 
 
 def body_hit_point(
@@ -119,6 +122,7 @@ class BeamConditioner:
         rate_deadband_mps: float = 0.0,
         rate_horizon_m: float = INF,
         depression_rad: float = 0.0,
+        closing_only_m: float = 0.0,
     ) -> None:
         if side not in (LEFT, RIGHT):
             raise ValueError(f"side = {side!r}: expected LEFT (-1) or RIGHT (+1)")
@@ -132,6 +136,7 @@ class BeamConditioner:
         self.rate_deadband_mps = rate_deadband_mps
         self.rate_horizon_m = rate_horizon_m
         self.depression_rad = depression_rad
+        self.closing_only_m = closing_only_m
         self._pan_rad = 0.0
         self._x_b, self._y_b, self._z_b = body_hit_point(1.0, alpha_rad, side, depression_rad)
         self.reset()
@@ -173,6 +178,8 @@ class BeamConditioner:
         if self.attitude_rate_term and scale_prev is not None and dt_s > 0.0:
             rate += range_m * (scale - scale_prev) / dt_s
         e, rate_kept = saturate(d_ned, rate, self.d_safe_m, self.rate_deadband_mps)
+        if d_ned >= self.closing_only_m > 0.0 and rate > -CLOSING_MIN_MPS:
+            e = 0.0  # variant: beyond closing_only_m a wall that does not close (a street's side)
         if d_ned >= self.rate_horizon_m:  # variant: a far obstacle's closing rate is ignored
             rate_kept = 0.0
         u_in = pid_input(e, rate_kept, self.rate_weight_s)

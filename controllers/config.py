@@ -171,6 +171,10 @@ class GuidanceConfig:
     # heading, so the V looks where the aircraft goes, not where its nose points; eq. 2 uses the
     # angle the mount reports. Below 1 m/s ground speed the mount is commanded to 0.
     track_sensing: bool = False
+    # No weave along a street: beyond this distance (m) an obstacle that is not closing (a
+    # street's side wall seen by the side beam, a kerbside tree the beam slides along) is no
+    # threat; it counts again once it closes faster than 1 m/s or comes nearer. 0 = off.
+    closing_only_m: float = 0.0
     # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
     d_safe_turn_radii: float = 0.0
@@ -216,6 +220,7 @@ class GuidanceConfig:
             "commit_tie_m",
             "return_delay_s",
             "d_safe_turn_radii",
+            "closing_only_m",
         ):
             v = getattr(self, name)
             require(name, v, finite(v) and v >= 0.0, "a finite number >= 0")

@@ -93,6 +93,7 @@ class GuidanceLaw:
                 cfg.rate_deadband_mps,
                 cfg.rate_horizon_m,
                 math.radians(cfg.depression_deg),
+                cfg.closing_only_m,
             )
             for side in (LEFT, RIGHT)
         )

@@ -262,3 +262,21 @@ def test_track_navigation_steers_the_course_not_the_crabbed_nose():
     still = GuidanceLaw(track, wp).step(*args, np.array([0.5, 0.5, 0.0]))
     blind = GuidanceLaw(track, wp).step(*args)
     assert still.phi_ap_rad == blind.phi_ap_rad == pytest.approx(0.0, abs=1e-12)
+
+
+@pytest.mark.parametrize("closing_only_m", [0.0, 35.0])
+def test_closing_only_ignores_a_street_side_that_does_not_close(closing_only_m):
+    """A wall 45 m along the left beam that stays there (a street's side, flown parallel): an
+    obstacle for the paper's law; with closing_only_m = 35 no threat. Closing at 8 m/s, or
+    nearer than 35 m, it counts either way."""
+    cfg = dataclasses.replace(PAPER, closing_only_m=closing_only_m)
+    side = run(GuidanceLaw(cfg, FAR_WP), 45.0, math.nan)
+    assert side.left.obstacle_m == pytest.approx(45.0)
+    if closing_only_m:
+        assert side.left.error_m == 0.0 and side.mode == LogicMode.AUTOPILOT
+    else:
+        assert side.left.error_m == pytest.approx(-5.0) and side.mode == LogicMode.LEFT
+    closing = run_closing(GuidanceLaw(cfg, FAR_WP), 60.0, math.nan, -8.0, 70)
+    assert closing.left.obstacle_m < 50.0 and closing.mode == LogicMode.LEFT
+    near = run(GuidanceLaw(cfg, FAR_WP), 30.0, math.nan)
+    assert near.left.error_m == pytest.approx(-20.0) and near.mode == LogicMode.LEFT
