@@ -171,6 +171,10 @@ class GuidanceConfig:
     # heading, so the V looks where the aircraft goes, not where its nose points; eq. 2 uses the
     # angle the mount reports. Below 1 m/s ground speed the mount is commanded to 0.
     track_sensing: bool = False
+    # Track sensing pans only for a crab angle beyond this (deg), faded in to the whole angle
+    # at twice it: a steady wind's crab (up to 30 deg at 5 m/s) is followed, calm air's few
+    # degrees of sideslip in turns are not. 0 = follow every crab.
+    pan_deadband_deg: float = 5.0
     # No weave along a street: beyond this distance (m) an obstacle that is not closing (a
     # street's side wall seen by the side beam, a kerbside tree the beam slides along) is no
     # threat; it counts again once it closes faster than 1 m/s or comes nearer. 0 = off.
@@ -221,6 +225,7 @@ class GuidanceConfig:
             "return_delay_s",
             "d_safe_turn_radii",
             "closing_only_m",
+            "pan_deadband_deg",
         ):
             v = getattr(self, name)
             require(name, v, finite(v) and v >= 0.0, "a finite number >= 0")

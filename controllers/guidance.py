@@ -26,6 +26,9 @@ from .waypoint import HeadingAutopilot, WaypointList
 
 # Below this ground speed the course is undefined: track navigation falls back on the heading.
 _MIN_COURSE_SPEED_MPS = 1.0
+# Track sensing follows the crab angle through a first-order low-pass of this time constant:
+# a wind's crab changes over seconds (a turn), sideslip in a turn's entry within a second.
+_CRAB_TAU_S = 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,6 +119,21 @@ class GuidanceLaw:
         self._clock_s: float | None = None
         self._since_avoidance_s = math.inf  # time since an avoidance PID last acted
         self._phi_ap_prev = 0.0
+        self._crab_rad = 0.0  # the low-passed crab angle (track sensing)
+
+    def _pan_command(self, crab_rad: float, dt_s: float) -> float:
+        """Track sensing's pan command from this tick's crab angle (course less heading): low-
+        passed (`_CRAB_TAU_S`) and faded in above a deadband, so the beams follow a wind's
+        steady crab but not the few degrees of sideslip that come and go in every calm-air
+        turn (which, followed, cost missions: docs/variants.md)."""
+        crab = self._crab_rad
+        crab += math.remainder(crab_rad - crab, 2.0 * math.pi) * min(dt_s / _CRAB_TAU_S, 1.0)
+        self._crab_rad = crab
+        dead = math.radians(self.config.pan_deadband_deg)
+        if dead <= 0.0:
+            return crab
+        fade = min(max((abs(crab) - dead) / dead, 0.0), 1.0)  # 0 below the deadband, 1 above 2x
+        return crab * fade
 
     def _govern_return(
         self, phi_ap_rad: float, left: BeamSignals, right: BeamSignals, dt_s: float
@@ -190,7 +208,7 @@ class GuidanceLaw:
             steer_rad = course_rad
         pan_cmd = 0.0
         if self.config.track_sensing and course_rad is not None:
-            pan_cmd = math.remainder(course_rad - heading_rad, 2.0 * math.pi)  # the crab angle
+            pan_cmd = self._pan_command(course_rad - heading_rad, dt_s)
         phi_ap = self.autopilot.step(self.waypoints.current, north, east, steer_rad, dt_s)
         pan_rad = float(pan_rad)
 

@@ -68,17 +68,41 @@ def test_eq2_hit_point_follows_the_pan():
     assert (x, y, z) == pytest.approx((10.0, 0.0, 0.0), abs=1e-12)
 
 
-def test_track_sensing_commands_the_crab_angle():
-    """Nose north, ground track 30 deg to the right (the wind pushes east): the law asks the
-    mount for +30 deg; without track sensing, for nothing."""
-    velocity = (10.0 * math.cos(math.radians(30.0)), 10.0 * math.sin(math.radians(30.0)), 0.0)
+def _pan_after(law, crab_deg: float, seconds: float) -> float:
+    """The law's pan command (deg) after `seconds` of a steady crab: nose north, ground track
+    `crab_deg` to the right."""
+    c = math.radians(crab_deg)
+    velocity = (10.0 * math.cos(c), 10.0 * math.sin(c), 0.0)
     args = (np.zeros(0), np.zeros((0, 2)), 0.0, 0.0, np.array([0.0, 0.0, -30.0]), 0.0, 30.0)
-    on = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
+    out = None
+    for _ in range(round(seconds / 0.02)):
+        out = law.step(*args, 0.02, velocity)
+    return math.degrees(out.pan_cmd_rad)
+
+
+def test_track_sensing_commands_a_steady_crab_angle():
+    """A steady 30 deg crab (a crosswind): the pan command follows it through the 1 s low-pass
+    (63 % after 1 s; all of it after 8 s); without track sensing, nothing."""
+    on = lambda: GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])  # noqa: E731
+    assert _pan_after(on(), 30.0, 8.0) == pytest.approx(30.0, abs=0.05)
+    assert _pan_after(on(), 30.0, 1.0) == pytest.approx(30.0 * (1 - math.exp(-1)), abs=0.6)
+    assert _pan_after(on(), -30.0, 8.0) == pytest.approx(-30.0, abs=0.05)
     off = GuidanceLaw(override_config(track_sensing=False), [[1000.0, 0.0]])
-    assert math.degrees(on.step(*args, 0.02, velocity).pan_cmd_rad) == pytest.approx(30.0)
-    assert off.step(*args, 0.02, velocity).pan_cmd_rad == 0.0
-    # Too slow over the ground for a course: the beams come back to the nose.
-    assert on.step(*args, 0.02, (0.5, 0.5, 0.0)).pan_cmd_rad == 0.0
+    assert _pan_after(off, 30.0, 8.0) == 0.0
+
+
+@pytest.mark.parametrize(("crab_deg", "pan_deg"), [(4.0, 0.0), (7.5, 3.75), (12.0, 12.0)])
+def test_track_sensing_ignores_a_sideslip_sized_crab(crab_deg, pan_deg):
+    """Below the 5 deg deadband the beams stay on the nose; faded in up to twice it."""
+    law = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
+    assert _pan_after(law, crab_deg, 20.0) == pytest.approx(pan_deg, abs=0.01)
+
+
+def test_a_course_too_slow_to_know_brings_the_beams_back():
+    law = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
+    _pan_after(law, 30.0, 8.0)
+    args = (np.zeros(0), np.zeros((0, 2)), 0.0, 0.0, np.array([0.0, 0.0, -30.0]), 0.0, 30.0)
+    assert law.step(*args, 0.02, (0.5, 0.5, 0.0)).pan_cmd_rad == 0.0
 
 
 def override_config(**fields):

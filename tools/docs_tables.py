@@ -202,12 +202,13 @@ def choosing() -> str:
     return text + "\n\n" + _code_line(*folders)
 
 
-GALLERY = (  # (sweep, setting, label, figure name)
-    ("variants_grid_a_3d", "controller_preset=paper", "`paper`", "failure_paper"),
-    ("variants_grid_a_3d", "controller_preset=robust_3d", "`robust_3d`", "failure_robust_3d"),
-    ("variants_irregular_3d", "controller_preset=robust_3d", "`robust_3d`, irregular",
+GALLERY = (  # (sweep folder under docs/data, setting, label, figure name)
+    ("variants/variants_grid_a_3d", "controller_preset=paper", "`paper`", "failure_paper"),
+    ("variants/variants_grid_a_3d", "controller_preset=robust_3d", "`robust_3d`",
+     "failure_robust_3d"),
+    ("variants/variants_irregular_3d", "controller_preset=robust_3d", "`robust_3d`, irregular",
      "failure_robust_3d_irregular"),
-    ("variants_grid_a_presets", "controller_preset=robust", "`robust` (root seed 0)",
+    ("variants/variants_grid_a_presets", "controller_preset=robust", "`robust` (root seed 0)",
      "failure_robust"),
 )  # fmt: skip
 
@@ -220,7 +221,7 @@ def gallery() -> str:
     ]
     folders = []
     for sweep, setting, label, figure in GALLERY:
-        folder = VARIANTS / sweep
+        folder = DATA / sweep
         folders.append(folder)
         rows = _rows_by_setting(folder)[setting]
         failures = [r for r in rows if not r.reached]
@@ -476,9 +477,18 @@ def robust_track() -> str:
         p = study_report.sign_test_p(gained, lost)
         lines.append(
             f"| {label} | {len(base)} | {_rate_ci(rate['b'])} | {_rate_ci(rate['n'])} | "
-            f"+{gained} / -{lost} | {_p_text(p).removeprefix('p = ')} |"
+            f"+{gained} / -{lost} | {_p_text(p).removeprefix('p = ').removeprefix('p ')} |"
         )
     return "\n".join([*lines, "", _code_line(*dict.fromkeys(folders))])
+
+
+FAMILIES = ("families_narrow", "families_old_town")
+
+
+def families() -> str:
+    """The two city families added for issue 18, both presets on the same missions."""
+    folders = [WHERE / name for name in FAMILIES]
+    return "\n\n".join(study_report.table(f) for f in folders) + "\n\n" + _code_line(*folders)
 
 
 def _p_text(p: float) -> str:

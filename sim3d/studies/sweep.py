@@ -63,6 +63,9 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     # The robust_3d preset's own additions, one at a time back to robust's values
     "no_depression": (("controller.depression_deg", 0.0),),
     "bank_30": (("controller.bank_limit_deg", 30.0),),
+    # robust_track's two, one at a time back to robust_3d's (docs/variants.md, "Where users fly")
+    "no_track_sensing": (("controller.track_sensing", False),),
+    "no_track_navigation": (("controller.track_navigation", False),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
