@@ -46,6 +46,7 @@ TICK_COLUMNS = (
     "pid_out_r",
     "health_l",
     "health_r",
+    "pan_cmd",
 )
 COLUMN = {name: i for i, name in enumerate(TICK_COLUMNS)}
 _DEG = 180.0 / math.pi
@@ -92,6 +93,8 @@ SERIES = (
     _series("plots/airspeed_mps", ("airspeed",), ["airspeed"], [(60, 130, 230)]),
     _series("plots/clearance_m", ("clearance",), ["clearance"], [(200, 80, 200)]),
     _series("plots/mode", ("mode",), ["logic mode"], [(30, 30, 30)]),
+    # The beams' pan mount command (track sensing; 0 = body-fixed beams), degrees.
+    _series("plots/pan_deg", ("pan_cmd",), ["pan command"], [(120, 90, 40)], _DEG),
     # The flight software's beam health (controllers/health.py): 0 ok, 1 dead, 2 stuck.
     _series(
         "plots/beam_status", ("health_l", "health_r"), ["left", "right"], [_LEFT_RGB, _RIGHT_RGB]
@@ -112,7 +115,7 @@ def tick_row(
         state.height_agl_m, clearance_m, int(guidance.mode), left.filtered_range_m,
         right.filtered_range_m, left.horizontal_m, right.horizontal_m, left.pid_input_m,
         right.pid_input_m, left.pid_output_rad, right.pid_output_rad, int(left.status),
-        int(right.status),
+        int(right.status), guidance.pan_cmd_rad,
     )  # fmt: skip
 
 
@@ -153,6 +156,7 @@ def default_blueprint(
             rrb.TimeSeriesView(origin="plots/clearance_m", name="clearance (m)"),
             rrb.TimeSeriesView(origin="plots/altitude_m", name="altitude (m)"),
             rrb.TimeSeriesView(origin="plots/airspeed_mps", name="airspeed (m/s)"),
+            rrb.TimeSeriesView(origin="plots/pan_deg", name="beam pan (deg)"),
         ),
     )
     follower = rrb.EyeControls3D(kind="Orbital", tracking_entity="world/aircraft/airframe")
