@@ -70,3 +70,21 @@ def test_gallery_flies_a_sweep_row_again_to_the_same_end(tmp_path):
     flown = json.loads(summary.read_text())
     assert flown["time_s"] == pytest.approx(row.time_s, abs=0.03)
     assert figure.stat().st_size > 10_000
+
+
+CITY_MISSION_SWEEP = ROOT / "docs" / "data" / "where_users_fly" / "track_default_mission"
+
+
+@pytest.mark.skipif(not CITY_MISSION_SWEEP.exists(), reason="needs the committed sweep rows")
+def test_gallery_flies_a_city_mission_row_on_the_citys_own_waypoints():
+    """A `--mission city` sweep's row holds one goal, its city's mission two waypoints: the
+    command sets no mission point (setting the row's would fly another mission), and booleans
+    go as sim3d fly takes them."""
+    gallery = _tool("failure_gallery")
+    row = next(r for r in read_results(CITY_MISSION_SWEEP / "results.csv") if not r.reached)
+    fixed = [["controller_preset", "robust_track"], ["controller.track_sensing", True]]
+    argv = gallery.fly_command(row, row.setting, fixed, Path("f.png"), None, city_mission=True)
+    assert not any(a.startswith("--mission.") for a in argv)
+    assert argv[argv.index("--controller.track_sensing") + 1] == "true"
+    drawn = gallery.fly_command(row, row.setting, fixed, Path("f.png"), None)
+    assert "--mission.waypoints" in drawn

@@ -75,18 +75,26 @@ def setting_keys(setting: str) -> list[tuple[str, str]]:
 
 
 def fly_command(
-    row: SweepRow, setting: str, fixed: list, figure: Path, record: Path | None
+    row: SweepRow,
+    setting: str,
+    fixed: list,
+    figure: Path,
+    record: Path | None,
+    city_mission: bool = False,
 ) -> list[str]:
-    """`sim3d fly` arguments that fly sweep row `row` again (no recording if `record` is None)."""
+    """`sim3d fly` arguments that fly sweep row `row` again (no recording if `record` is None).
+    `city_mission`: the sweep flew each city's own mission (`--mission city`), so the row's
+    start and goal are not set (the city's mission has all its waypoints, the row one goal)."""
     keys = [(k, v) for k, v in fixed] + setting_keys(setting)
     argv = ["fly", "--city", row.city, "--seed", str(row.seed)]
     for key, value in keys:
         argv += [f"--{key}", _option_value(value)]
-    argv += ["--mission.start_north_m", repr(row.start_north_m)]
-    argv += ["--mission.start_east_m", repr(row.start_east_m)]
-    argv += ["--mission.heading_deg", repr(row.heading_deg)]
-    argv += ["--mission.altitude_m", repr(row.altitude_m)]
-    argv += ["--mission.waypoints", f"[[{row.goal_north_m!r}, {row.goal_east_m!r}]]"]
+    if not city_mission:
+        argv += ["--mission.start_north_m", repr(row.start_north_m)]
+        argv += ["--mission.start_east_m", repr(row.start_east_m)]
+        argv += ["--mission.heading_deg", repr(row.heading_deg)]
+        argv += ["--mission.altitude_m", repr(row.altitude_m)]
+        argv += ["--mission.waypoints", f"[[{row.goal_north_m!r}, {row.goal_east_m!r}]]"]
     recording = ["--record", str(record)] if record is not None else ["--no-record"]
     return [*argv, "--plot", str(figure), *recording, "--force"]
 
@@ -120,10 +128,11 @@ def main() -> int:
     engaged = {k: v for k, v in case.mode_time_s.items() if v > 0}
     print(f"typical case: run {case.run}, {case.outcome} after {case.time_s:.0f} s; "
           f"logic modes (s): {json.dumps(engaged)}")  # fmt: skip
-    fixed = json.loads((args.sweep / "sweep.json").read_text())["fixed"]
+    sweep = json.loads((args.sweep / "sweep.json").read_text())
+    fixed, city_mission = sweep["fixed"], sweep.get("draw", {}).get("source") == "city"
     figure = args.figures / f"{args.name}.png"
     record = args.figures / f"{args.name}.rrd" if args.record else None
-    argv = fly_command(case, args.setting, fixed, figure, record)
+    argv = fly_command(case, args.setting, fixed, figure, record, city_mission)
     print("```bash\nsim3d " + shlex.join(argv) + "\n```", flush=True)
     code = sim3d_main(argv)
     return 0 if code == {"collision": 2, "ground": 3, "timeout": 4}.get(case.outcome) else 1
