@@ -301,13 +301,15 @@ ROBUST_3D = replace(
 """`robust` plus what the third dimension offers (docs/variants.md): both beams pitched 25
 degrees down, so buildings lower than the flight altitude are obstacles rather than gaps into
 a block, and a 40 degree bank limit, whose 12 m turn radius fits a 40 m street. The default of
-`sim3d fly`."""
+`sim3d fly` until `robust_track`."""
 
 ROBUST_TRACK = replace(ROBUST_3D, track_navigation=True, track_sensing=True)
 """`robust_3d` flown along the ground track (docs/variants.md, "Where users fly"): the waypoint
 autopilot steers the course over the ground, and the rangefinders' pan mount turns the V to the
 crab angle, so in wind the beams look where the aircraft goes rather than where its nose
-points. In calm air the crab angle is the sideslip's few tenths of a degree."""
+points; the pan follows the crab through a 1 s low-pass and a 5 degree deadband, so calm air's
+sideslip in turns leaves the beams on the nose. The default of `sim3d fly`: as good as
+`robust_3d` in calm air, far better in wind (measured, docs/variants.md)."""
 
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,

@@ -29,8 +29,8 @@ def _write(tmp_path, text: str):
 def test_defaults_are_the_readme_flight():
     s = Scenario()
     assert s.city == "grid_a"
-    assert s.controller == preset("robust_3d")
-    assert s.controller_preset is None  # the city's suggestion, else robust_3d
+    assert s.controller == preset("robust_track")
+    assert s.controller_preset is None  # the city's suggestion, else robust_track
     assert s.rates.fdm_steps_per_tick == 4
     assert s.sensor.alpha_deg == 40.0
 
@@ -156,7 +156,7 @@ def test_sensor_is_mounted_at_the_depression_the_controller_asks_for():
     assert resolve_flight(s, city).sensor.depression_deg == 12.0
     assert resolve_flight(paper, city).sensor.depression_deg == 0.0
     default = resolve_flight(Scenario(), city)
-    assert default.sensor.depression_deg == preset("robust_3d").depression_deg
+    assert default.sensor.depression_deg == preset("robust_track").depression_deg
     with pytest.raises(ConfigError, match=r"--x: sensor\.depression_deg: set controller\."):
         override(Scenario(), "sensor.depression_deg", 5.0, "--x")
 
@@ -166,7 +166,7 @@ def test_the_resolved_flight_names_the_preset_it_flies():
     suggestion, or the scenario's (recordings and summaries once said "controller None")."""
     grid = generate_city(load_preset("grid_a"))
     fig7 = generate_city(load_preset("paper_fig7"))
-    assert resolve_flight(Scenario(), grid).controller_preset == "robust_3d"
+    assert resolve_flight(Scenario(), grid).controller_preset == "robust_track"
     assert resolve_flight(Scenario(city="paper_fig7"), fig7).controller_preset == "paper"
     robust = override(Scenario(city="paper_fig7"), "controller_preset", "robust", "t")
     assert resolve_flight(robust, fig7).controller_preset == "robust"

@@ -203,6 +203,10 @@ def choosing() -> str:
 
 
 GALLERY = (  # (sweep folder under docs/data, setting, label, figure name)
+    ("where_users_fly/track_calm", "baseline", "`robust_track` (the default)",
+     "failure_robust_track"),
+    ("where_users_fly/track_default_mission", "baseline",
+     "`robust_track`, `sim3d fly`'s mission", "failure_robust_track_default_mission"),
     ("variants/variants_grid_a_3d", "controller_preset=paper", "`paper`", "failure_paper"),
     ("variants/variants_grid_a_3d", "controller_preset=robust_3d", "`robust_3d`",
      "failure_robust_3d"),
@@ -326,26 +330,33 @@ def d_safe() -> str:
 
 
 def headline() -> str:
-    """The README's sentence: the paper's law and the default over the 500 grid_a cities."""
-    folder = VARIANTS / "variants_grid_a_3d"
-    by = _rows_by_setting(folder)
-    parts = {}
-    for name in ("paper", "robust_3d"):
-        rows = by[f"controller_preset={name}"]
-        n, k = len(rows), sum(r.outcome == "reached" for r in rows)
-        lo, hi = wilson_interval(k, n)
-        parts[name] = (n, f"{k / n:.1%} [{lo:.1%}, {hi:.1%}]")
-    n = parts["paper"][0]
-    median_s = statistics.median(
-        float(r.time_s) for r in by["controller_preset=robust_3d"] if r.outcome == "reached"
-    )
+    """The README's headline: the default law (`robust_track`) and the paper's, each setting
+    named by its distribution, the calm figure first and the harder ones beside it."""
+    paper = _rows_by_setting(VARIANTS / "variants_grid_a_3d")["controller_preset=paper"]
+    rows = {name: read_results(WHERE / name / "results.csv") for name in HEADLINE_SWEEPS}
+    calm = rows["track_calm"]
+    median_s = statistics.median(float(r.time_s) for r in calm if r.reached)
     return (
-        f"Over {n} unseen grid_a cities (600 m missions, one leg, calm air, 10 m/s) the paper's\n"
-        f"law as published reaches the goal in {parts['paper'][1]} of missions, the default\n"
-        f"`robust_3d` preset in {parts['robust_3d'][1]} (median flight {median_s:.0f} s;\n"
-        f"[docs/variants.md](docs/variants.md), rows in `{_rel(folder)}`).\n\n"
-        + _outside_headline()
+        "The default law, `robust_track`, over unseen cities it was not tuned on (root seed 1,\n"
+        '10 m/s, 30 m up; [docs/variants.md](docs/variants.md), "Where users fly"):\n\n'
+        "| distribution | reached [95 % CI] |\n| --- | --- |\n"
+        f"| grid_a, calm air, one 600 m leg | {_rate(calm)} (median flight {median_s:.0f} s) |\n"
+        f"| grid_a, `sim3d fly`'s own mission (two waypoints, ~1.3 km) | "
+        f"{_rate(rows['track_default_mission'])} |\n"
+        f"| grid_a, 600 m, 5 m/s wind (four directions), light turbulence | "
+        f"{_rate(rows['track_wind_5'])} |\n"
+        f"| grid_a, 600 m, steady 7 m/s wind (four directions) | {_rate(rows['track_wind_7'])} |\n"
+        f"| irregular (jittered streets), calm, 600 m | {_rate(rows['track_irregular'])} |\n"
+        f"| dense (clutter every 8 m), calm, 600 m | {_rate(rows['track_dense'])} |\n\n"
+        f"The paper's law as published reaches {_rate(paper)} of the calm grid_a missions\n"
+        "(rows in `docs/data/variants/variants_grid_a_3d` and `docs/data/where_users_fly`)."
     )
+
+
+HEADLINE_SWEEPS = (
+    "track_calm", "track_default_mission", "track_wind_5", "track_wind_7", "track_irregular",
+    "track_dense",
+)  # fmt: skip
 
 
 WHERE = DATA / "where_users_fly"  # issue 18's baseline: the default law outside that distribution
@@ -355,18 +366,6 @@ def _rate(rows) -> str:
     k, n = sum(r.outcome == "reached" for r in rows), len(rows)
     lo, hi = wilson_interval(k, n)
     return f"{k / n:.1%} [{lo:.1%}, {hi:.1%}] of {n}"
-
-
-def _outside_headline() -> str:
-    """The README's second sentence: `robust_3d` where users fly, beside the calm figure."""
-    rows = {name: read_results(WHERE / name / "results.csv") for name in WHERE_SWEEPS}
-    return (
-        "Outside that distribution it does worse (work in progress): `sim3d fly`'s own mission\n"
-        "(two waypoints, ~1.3 km across the grid) over unseen grid_a seeds reaches its goal in\n"
-        f"{_rate(rows['default_mission'])}; 600 m missions in a 5 m/s wind with light turbulence\n"
-        f"(four directions) {_rate(rows['wind_5_light'])}, in a steady 7 m/s wind\n"
-        f'{_rate(rows["wind_7"])} ([docs/variants.md](docs/variants.md), "Where users fly").'
-    )
 
 
 WHERE_SWEEPS = ("default_mission", "wind_5_light", "wind_7")
@@ -435,12 +434,17 @@ TRACK_COMPARE = (
     ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", WHERE / "default_mission", "*",
      WHERE / "track_default_mission", "*"),
     ("grid_a, 5 m/s wind, light turbulence, 600 m", WHERE / "wind_5_light", "*",
-     WHERE / "track_sense_wind_5", "controller.track_sensing=True"),
+     WHERE / "track_wind_5", "*"),
     ("grid_a, 7 m/s steady wind, 600 m", WHERE / "wind_7", "*", WHERE / "track_wind_7", "*"),
     ("irregular, calm, 600 m", VARIANTS / "variants_irregular_3d",
      "controller_preset=robust_3d", WHERE / "track_irregular", "*"),
     ("dense, calm, 600 m", VARIANTS / "variants_dense_3d", "controller_preset=robust_3d",
      WHERE / "track_dense", "*"),
+    # robust_track as first built: the pan followed the raw crab angle (no low-pass, no deadband)
+    ("grid_a, `sim3d fly`'s mission; pan on the raw crab", WHERE / "default_mission", "*",
+     WHERE / "track_raw_default_mission", "*"),
+    ("grid_a, calm, 600 m; pan on the raw crab", VARIANTS / "variants_grid_a_3d",
+     "controller_preset=robust_3d", WHERE / "track_raw_calm", "*"),
 )  # fmt: skip
 
 
@@ -457,15 +461,32 @@ def _paired_outcomes(folder: Path, setting: str) -> dict[tuple[int, str], tuple[
 
 def robust_track() -> str:
     """`robust_track` against `robust_3d` on the same missions, everywhere it was flown."""
+    return _paired_table(TRACK_COMPARE, "`robust_3d`", "`robust_track`")
+
+
+# The closing-only variant on robust_track, (label, base, base setting, variant, setting).
+CLOSING_COMPARE = (
+    ("grid_a, calm, one 600 m leg", WHERE / "track_calm", "*", WHERE / "closing_calm", "*"),
+    ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", WHERE / "track_default_mission",
+     "*", WHERE / "closing_default_mission", "*"),
+    ("grid_a, 5 m/s wind, light turbulence, 600 m", WHERE / "track_wind_5", "*",
+     WHERE / "closing_wind_5", "*"),
+)  # fmt: skip
+
+
+def closing_only() -> str:
+    """closing_only_m = 35 on top of `robust_track`, on the same missions."""
+    return _paired_table(CLOSING_COMPARE, "`robust_track`", "+ `closing_only_m = 35`")
+
+
+def _paired_table(compare, base_name: str, new_name: str) -> str:
     lines = [
-        "| where (unseen cities, root seed 1, 10 m/s) | N | `robust_3d` | `robust_track` | "
+        f"| where (unseen cities, root seed 1, 10 m/s) | N | {base_name} | {new_name} | "
         "gained / lost | p |",
         "| --- | ---: | --- | --- | --- | ---: |",
     ]
     folders = []
-    for label, base_folder, base_setting, new_folder, new_setting in TRACK_COMPARE:
-        if not (new_folder / "results.csv").is_file():
-            continue
+    for label, base_folder, base_setting, new_folder, new_setting in compare:
         base = _paired_outcomes(base_folder, base_setting)
         new = _paired_outcomes(new_folder, new_setting)
         if base.keys() != new.keys() or any(base[k][0] != new[k][0] for k in base):
@@ -473,11 +494,11 @@ def robust_track() -> str:
         folders += [base_folder, new_folder]
         gained = sum(new[k][1] and not base[k][1] for k in base)
         lost = sum(base[k][1] and not new[k][1] for k in base)
-        rate = {name: [v[1] for v in rows.values()] for name, rows in (("b", base), ("n", new))}
         p = study_report.sign_test_p(gained, lost)
         lines.append(
-            f"| {label} | {len(base)} | {_rate_ci(rate['b'])} | {_rate_ci(rate['n'])} | "
-            f"+{gained} / -{lost} | {_p_text(p).removeprefix('p = ').removeprefix('p ')} |"
+            f"| {label} | {len(base)} | {_rate_ci([v[1] for v in base.values()])} | "
+            f"{_rate_ci([v[1] for v in new.values()])} | +{gained} / -{lost} | "
+            f"{_p_text(p).removeprefix('p = ').removeprefix('p ')} |"
         )
     return "\n".join([*lines, "", _code_line(*dict.fromkeys(folders))])
 
@@ -594,6 +615,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "track_navigation"): track_navigation,
     ("docs/variants.md", "wide_v"): wide_v,
     ("docs/variants.md", "track_sensing"): track_sensing,
+    ("docs/variants.md", "robust_track"): robust_track,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
