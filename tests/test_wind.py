@@ -163,9 +163,12 @@ def test_jsbsim_turbulence_is_seeded_and_grows_with_severity():
 
 
 def test_turbulence_moves_the_beams_with_the_aircraft(open_city):
+    # robust_3d: body-fixed beams (the default's pan follows a turbulent crab; tests/
+    # test_pan_mount.py poses panned beams).
     def flight(**wind):
         rec = MemoryRecorder()
-        fly(_scenario(mission__time_limit_s=6.0, **wind), recorder=rec, city=open_city)
+        s = _scenario(mission__time_limit_s=6.0, controller_preset="robust_3d", **wind)
+        fly(s, recorder=rec, city=open_city)
         return rec
 
     calm, calm_again, rough = flight(), flight(), flight(wind__turbulence="moderate")
@@ -175,7 +178,7 @@ def test_turbulence_moves_the_beams_with_the_aircraft(open_city):
     assert angle.max() > 2.0  # the buffeted beams point elsewhere
     # ... because they are posed from the buffeted state: each tick's last pulse is at the
     # tick's time, so its beams are the state's attitude applied to the body-frame beams.
-    dep = math.radians(_scenario().controller.depression_deg)  # the default's tilted beams
+    dep = math.radians(_scenario(controller_preset="robust_3d").controller.depression_deg)
     beams_body = np.array([[math.cos(math.radians(20)) * math.cos(dep),
                             s * math.sin(math.radians(20)) * math.cos(dep), math.sin(dep)]
                            for s in (-1.0, 1.0)])  # fmt: skip

@@ -616,6 +616,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "wide_v"): wide_v,
     ("docs/variants.md", "track_sensing"): track_sensing,
     ("docs/variants.md", "robust_track"): robust_track,
+    ("docs/variants.md", "families"): families,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
