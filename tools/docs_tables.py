@@ -512,6 +512,35 @@ def families() -> str:
     return "\n\n".join(study_report.table(f) for f in folders) + "\n\n" + _code_line(*folders)
 
 
+# Issue 18's targets, against the default law's rows: (setting, target %, folder, setting).
+TARGETS = (
+    ("grid_a, calm, 600 m legs (N = 500)", 99.0, WHERE / "track_calm", "*"),
+    ("`sim3d fly`'s mission over 200 grid_a seeds", 97.0, WHERE / "track_default_mission", "*"),
+    ("grid_a, 5 m/s wind from 4 directions x random headings, light turbulence", 95.0,
+     WHERE / "track_wind_5", "*"),
+    ("grid_a, 7 m/s steady wind, 4 directions x random headings", 90.0, WHERE / "track_wind_7", "*"),
+    ("irregular", 95.0, WHERE / "track_irregular", "*"),
+    ("dense", 95.0, WHERE / "track_dense", "*"),
+    ("narrow (25-30 m streets, 20-40 m blocks; N = 60)", 95.0, WHERE / "families_narrow",
+     "controller_preset=robust_track"),
+    ("old town (18-22 m crooked streets, low houses; N = 60)", 95.0,
+     WHERE / "families_old_town", "controller_preset=robust_track"),
+)  # fmt: skip
+
+
+def targets() -> str:
+    """Where the default law stands against the issue's targets."""
+    lines = ["| setting | target | `robust_track` [95 % CI] | met |", "| --- | ---: | --- | --- |"]
+    folders = []
+    for label, target, folder, setting in TARGETS:
+        reached = [v[1] for v in _paired_outcomes(folder, setting).values()]
+        k, n = sum(reached), len(reached)
+        folders.append(folder)
+        met = "yes" if k / n >= target / 100 else "no"
+        lines.append(f"| {label} | >= {target:g} % | {_rate_ci(reached)} of {n} | {met} |")
+    return "\n".join([*lines, "", _code_line(*folders)])
+
+
 def _p_text(p: float) -> str:
     return "p < 0.001" if p < 0.001 else f"p = {p:.3f}"
 
@@ -617,6 +646,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "track_sensing"): track_sensing,
     ("docs/variants.md", "robust_track"): robust_track,
     ("docs/variants.md", "families"): families,
+    ("docs/variants.md", "targets"): targets,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
