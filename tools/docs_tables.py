@@ -466,11 +466,8 @@ def robust_track() -> str:
 
 # The closing-only variant on robust_track, (label, base, base setting, variant, setting).
 CLOSING_COMPARE = (
-    ("grid_a, calm, one 600 m leg", WHERE / "track_calm", "*", WHERE / "closing_calm", "*"),
     ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", WHERE / "track_default_mission",
      "*", WHERE / "closing_default_mission", "*"),
-    ("grid_a, 5 m/s wind, light turbulence, 600 m", WHERE / "track_wind_5", "*",
-     WHERE / "closing_wind_5", "*"),
 )  # fmt: skip
 
 
@@ -647,6 +644,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "robust_track"): robust_track,
     ("docs/variants.md", "families"): families,
     ("docs/variants.md", "targets"): targets,
+    ("docs/variants.md", "closing_only"): closing_only,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
