@@ -440,6 +440,9 @@ TRACK_COMPARE = (
      "controller_preset=robust_3d", WHERE / "track_irregular", "*"),
     ("dense, calm, 600 m", VARIANTS / "variants_dense_3d", "controller_preset=robust_3d",
      WHERE / "track_dense", "*"),
+    # One of robust_track's two additions alone (robust_3d + track navigation)
+    ("irregular, calm, 600 m; track navigation alone", VARIANTS / "variants_irregular_3d",
+     "controller_preset=robust_3d", WHERE / "irregular_nav_only", "*"),
     # robust_track as first built: the pan followed the raw crab angle (no low-pass, no deadband)
     ("grid_a, `sim3d fly`'s mission; pan on the raw crab", WHERE / "default_mission", "*",
      WHERE / "track_raw_default_mission", "*"),
