@@ -175,6 +175,10 @@ class GuidanceConfig:
     # at twice it: a steady wind's crab (up to 30 deg at 5 m/s) is followed, calm air's few
     # degrees of sideslip in turns are not. 0 = follow every crab.
     pan_deadband_deg: float = 5.0
+    # Track navigation through the same shaping: the autopilot steers heading + the shaped crab
+    # (the course in a wind, the heading in calm air, where the course differs only by a turn's
+    # sideslip). Used only with track_navigation.
+    track_navigation_shaped: bool = False
     # No weave along a street: beyond this distance (m) an obstacle that is not closing (a
     # street's side wall seen by the side beam, a kerbside tree the beam slides along) is no
     # threat; it counts again once it closes faster than 1 m/s or comes nearer. 0 = off.
@@ -250,6 +254,7 @@ class GuidanceConfig:
             "attitude_rate_term",
             "track_navigation",
             "track_sensing",
+            "track_navigation_shaped",
         ):
             v = getattr(self, name)
             require(name, v, isinstance(v, bool), "true or false")

@@ -203,12 +203,17 @@ class GuidanceLaw:
         if self.waypoints.update(north, east):
             self.autopilot.reset()
         course_rad = _course(velocity_ned_mps)  # over the ground; None if unknown or too slow
-        steer_rad = heading_rad
-        if self.config.track_navigation and course_rad is not None:
+        cfg = self.config
+        shaped_nav = cfg.track_navigation and cfg.track_navigation_shaped
+        steer_rad, pan_cmd = heading_rad, 0.0
+        if course_rad is not None and (cfg.track_sensing or shaped_nav):
+            shaped_crab = self._pan_command(course_rad - heading_rad, dt_s)
+            if cfg.track_sensing:
+                pan_cmd = shaped_crab
+            if shaped_nav:  # the course, but only for a wind's crab
+                steer_rad = heading_rad + shaped_crab
+        if cfg.track_navigation and not shaped_nav and course_rad is not None:
             steer_rad = course_rad
-        pan_cmd = 0.0
-        if self.config.track_sensing and course_rad is not None:
-            pan_cmd = self._pan_command(course_rad - heading_rad, dt_s)
         phi_ap = self.autopilot.step(self.waypoints.current, north, east, steer_rad, dt_s)
         pan_rad = float(pan_rad)
 

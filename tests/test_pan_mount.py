@@ -181,3 +181,25 @@ def test_the_law_places_each_hit_with_the_angle_the_mount_reports(pan_deg):
     azimuth = math.degrees(math.atan2(out.right.y_level_m, out.right.x_level_m))
     assert azimuth == pytest.approx(20.0 + pan_deg, abs=1e-6)
     assert out.right.horizontal_m == pytest.approx(20.0, abs=0.05)
+
+
+def _phi_ap_after(cfg, crab_deg: float, seconds: float = 8.0) -> float:
+    """The autopilot's roll after `seconds` of a steady crab, nose north, waypoint north-east."""
+    c = math.radians(crab_deg)
+    velocity = (10.0 * math.cos(c), 10.0 * math.sin(c), 0.0)
+    law = GuidanceLaw(cfg, [[1000.0, 300.0]])
+    args = (np.zeros(0), np.zeros((0, 2)), 0.0, 0.0, np.array([0.0, 0.0, -30.0]), 0.0, 30.0)
+    out = None
+    for _ in range(round(seconds / 0.02)):
+        out = law.step(*args, 0.02, velocity)
+    return out.phi_ap_rad
+
+
+@pytest.mark.parametrize(("crab_deg", "steers"), [(3.0, "heading"), (30.0, "course")])
+def test_shaped_track_navigation_steers_the_course_only_in_a_winds_crab(crab_deg, steers):
+    heading = dataclasses.replace(ROBUST_3D, track_navigation=False)
+    course = dataclasses.replace(ROBUST_3D, track_navigation=True)
+    shaped = dataclasses.replace(course, track_navigation_shaped=True)
+    expected = _phi_ap_after(heading if steers == "heading" else course, crab_deg)
+    assert _phi_ap_after(shaped, crab_deg) == pytest.approx(expected, abs=1e-3)
+    assert _phi_ap_after(heading, crab_deg) != pytest.approx(_phi_ap_after(course, crab_deg))
