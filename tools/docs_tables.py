@@ -474,6 +474,19 @@ CLOSING_COMPARE = (
 )  # fmt: skip
 
 
+# Track navigation through the pan's shaping, on robust_track.
+SHAPED_COMPARE = (
+    ("irregular, calm, 600 m", WHERE / "track_irregular", "*", WHERE / "shaped_irregular", "*"),
+    ("grid_a, 5 m/s wind, light turbulence, 600 m", WHERE / "track_wind_5", "*",
+     WHERE / "shaped_wind_5", "*"),
+)  # fmt: skip
+
+
+def shaped_navigation() -> str:
+    """track_navigation_shaped on top of `robust_track`, on the same missions."""
+    return _paired_table(SHAPED_COMPARE, "`robust_track`", "+ `track_navigation_shaped`")
+
+
 def closing_only() -> str:
     """closing_only_m = 35 on top of `robust_track`, on the same missions."""
     return _paired_table(CLOSING_COMPARE, "`robust_track`", "+ `closing_only_m = 35`")
@@ -649,6 +662,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "families"): families,
     ("docs/variants.md", "targets"): targets,
     ("docs/variants.md", "closing_only"): closing_only,
+    ("docs/variants.md", "shaped_navigation"): shaped_navigation,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
