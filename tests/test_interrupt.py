@@ -120,7 +120,9 @@ def test_a_signal_during_fly_leaves_a_valid_recording_and_no_temp_file(tmp_path,
 @pytest.mark.parametrize(("sig", "code"), SIGNALS[:2], ids=lambda v: getattr(v, "name", v))
 def test_a_signal_during_sweep_keeps_every_finished_row_and_no_worker(tmp_path, sig, code):
     out_dir = tmp_path / "sw"
-    args = ["sweep", "--runs", "6", "--workers", "2", "--out", str(out_dir), "--quiet"]
+    # 40 runs: the signal comes after the first row, long before the last (6 runs of a few
+    # seconds each could all finish between the first row and the signal).
+    args = ["sweep", "--runs", "40", "--workers", "2", "--out", str(out_dir), "--quiet"]
     proc = _start([*args, "--distance-m", "300"], tmp_path)
     results = out_dir / "results.csv"
 
@@ -136,7 +138,7 @@ def test_a_signal_during_sweep_keeps_every_finished_row_and_no_worker(tmp_path, 
     assert "Traceback" not in err and "--resume" in err
     assert _group_gone(proc.pid), "a worker outlived the sweep"
     kept = rows()
-    assert 1 <= len(kept) < 6
+    assert 1 <= len(kept) < 40
     text = results.read_text()
     assert text.endswith("\n")  # no torn last line
     for row in kept:  # every kept row is whole
