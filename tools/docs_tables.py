@@ -9,7 +9,7 @@ markers is edited by hand: tests/test_docs.py runs `--check`, so a table cannot 
 rows behind it (or be copied into a page with no rows behind it).
 
 The rows themselves come from `sim3d sweep` (each folder's sweep.json names the code that flew
-them; docs/data/README.md lists the commands). Figures are drawn by the study scripts and
+them; the page beside each table gives the command). Figures are drawn by the study scripts and
 tools/robustness_report.py, not here.
 """
 
@@ -335,6 +335,9 @@ def headline() -> str:
     paper = _rows_by_setting(VARIANTS / "variants_grid_a_3d")["controller_preset=paper"]
     rows = {name: read_results(WHERE / name / "results.csv") for name in HEADLINE_SWEEPS}
     calm = rows["track_calm"]
+    narrow, old_town = (
+        _rows_by_setting(WHERE / name)["controller_preset=robust_track"] for name in FAMILIES
+    )
     median_s = statistics.median(float(r.time_s) for r in calm if r.reached)
     return (
         "The default law, `robust_track`, over unseen cities it was not tuned on (root seed 1,\n"
@@ -347,7 +350,9 @@ def headline() -> str:
         f"{_rate(rows['track_wind_5'])} |\n"
         f"| grid_a, 600 m, steady 7 m/s wind (four directions) | {_rate(rows['track_wind_7'])} |\n"
         f"| irregular (jittered streets), calm, 600 m | {_rate(rows['track_irregular'])} |\n"
-        f"| dense (clutter every 8 m), calm, 600 m | {_rate(rows['track_dense'])} |\n\n"
+        f"| dense (clutter every 8 m), calm, 600 m | {_rate(rows['track_dense'])} |\n"
+        f"| narrow (27 m streets, mid-rise), calm, 600 m | {_rate(narrow)} |\n"
+        f"| old_town (crooked 20 m streets, low houses), calm, 600 m | {_rate(old_town)} |\n\n"
         f"The paper's law as published reaches {_rate(paper)} of the calm grid_a missions\n"
         "(rows in `docs/data/variants/variants_grid_a_3d` and `docs/data/where_users_fly`)."
     )
