@@ -119,13 +119,13 @@ class GuidanceLaw:
         self._clock_s: float | None = None
         self._since_avoidance_s = math.inf  # time since an avoidance PID last acted
         self._phi_ap_prev = 0.0
-        self._crab_rad = 0.0  # the low-passed crab angle (track sensing)
+        self._crab_rad = 0.0  # the low-passed crab angle (track sensing, shaped navigation)
 
-    def _pan_command(self, crab_rad: float, dt_s: float) -> float:
-        """Track sensing's pan command from this tick's crab angle (course less heading): low-
-        passed (`_CRAB_TAU_S`) and faded in above a deadband, so the beams follow a wind's
-        steady crab but not the few degrees of sideslip that come and go in every calm-air
-        turn (which, followed, cost missions: docs/variants.md)."""
+    def _shaped_crab(self, crab_rad: float, dt_s: float) -> float:
+        """This tick's crab angle (course less heading), low-passed (`_CRAB_TAU_S`) and faded in
+        above the deadband: what track sensing pans to (and shaped track navigation steers by),
+        so the beams follow a wind's steady crab but not the few degrees of sideslip that come
+        and go in every calm-air turn (which, followed, cost missions: docs/variants.md)."""
         crab = self._crab_rad
         crab += math.remainder(crab_rad - crab, 2.0 * math.pi) * min(dt_s / _CRAB_TAU_S, 1.0)
         self._crab_rad = crab
@@ -207,7 +207,7 @@ class GuidanceLaw:
         shaped_nav = cfg.track_navigation and cfg.track_navigation_shaped
         steer_rad, pan_cmd = heading_rad, 0.0
         if course_rad is not None and (cfg.track_sensing or shaped_nav):
-            shaped_crab = self._pan_command(course_rad - heading_rad, dt_s)
+            shaped_crab = self._shaped_crab(course_rad - heading_rad, dt_s)
             if cfg.track_sensing:
                 pan_cmd = shaped_crab
             if shaped_nav:  # the course, but only for a wind's crab

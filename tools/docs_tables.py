@@ -368,9 +368,8 @@ WHERE = DATA / "where_users_fly"  # issue 18's baseline: the default law outside
 
 
 def _rate(rows) -> str:
-    k, n = sum(r.outcome == "reached" for r in rows), len(rows)
-    lo, hi = wilson_interval(k, n)
-    return f"{k / n:.1%} [{lo:.1%}, {hi:.1%}] of {n}"
+    """Success of sweep rows, with its 95 % interval and N."""
+    return f"{_rate_ci([r.reached for r in rows])} of {len(rows)}"
 
 
 WHERE_SWEEPS = ("default_mission", "wind_5_light", "wind_7")
