@@ -36,7 +36,7 @@ from sim3d.output.recorder import NullRecorder, Recorder
 from sim3d.sensors.faults import fault_injector
 from sim3d.sensors.pan_mount import PanMount
 from sim3d.sensors.rangefinder import Rangefinders, RangeScan
-from sim3d.state import AircraftState
+from sim3d.state import AircraftState, StateSample
 from sim3d.vehicle.model import FlightModel, FlightStart
 
 # A state is "absurd" (diverged) outside these bounds even if finite.
@@ -186,10 +186,7 @@ class ClosedLoop:
         if self.wind is not None:
             self.wind.start()
         self.recorder.begin(self.config, self.sensor)
-        n = self.steps_per_tick
-        self._times = np.empty(n + 1)
-        self._positions = np.empty((n + 1, 3))
-        self._attitudes = np.empty((n + 1, 3))
+        self._sample = self.fdm.sample()  # the pose the first tick's path starts from
         self._log = _TrajectoryLog()
         self._mode_ticks = dict.fromkeys(MODES, 0)
         self._path_m, self._min_clearance_m = 0.0, math.inf
@@ -221,21 +218,18 @@ class ClosedLoop:
     def tick(self) -> GuidanceOutput | None:
         """One control period: the flight model's steps, every pulse since the last tick, the
         law, and the outcome (contact, goal). The law's output; None if the flight diverged."""
-        n, times, positions, attitudes = (
-            self.steps_per_tick, self._times, self._positions, self._attitudes,
-        )  # fmt: skip
-        state = self.state
-        # 1. Flight model: one control period of steps, keeping each pose for the pulses.
+        n, fdm, state = self.steps_per_tick, self.fdm, self.state
+        # 1. Flight model: one control period of steps, sampling each pose for the pulses; a
+        # full state is made only of the samples used (the last, or where a contact was).
         if self.wind is not None:
             self.wind.update(state.time_s)  # gusts
-        _pose_into(state, 0, times, positions, attitudes)
-        steps = [state]
-        for i in range(1, n + 1):
-            self.fdm.step()
-            state = self.fdm.state()
-            steps.append(state)
-            _pose_into(state, i, times, positions, attitudes)
-        self.state = state
+        samples = [self._sample]
+        for _ in range(n):
+            fdm.step()
+            samples.append(fdm.sample())
+        self._sample = samples[-1]
+        self.state = state = fdm.state_of(self._sample)
+        times, positions, attitudes = _poses(samples)
         if not _plausible(state):
             self.outcome, self.ended = Outcome.DIVERGED, True
             return None
@@ -272,7 +266,7 @@ class ClosedLoop:
         if swept.contact is not ObstacleKind.NONE:
             # The flight ends where it touched, not at the tick's end beyond it.
             end = swept.contact_segment
-            self.state = state = steps[end]
+            self.state = state = fdm.state_of(samples[end])
             clearance, _ = self.world.nearest_obstacle(state.pos_ned_m, search_m)
             self.touched = swept.contact
             self.outcome = (
@@ -337,8 +331,11 @@ class ClosedLoop:
 
     def _scan(self, times, positions, attitudes) -> RangeScan:
         pulse_t = self.sensor.pulse_times(times[0], times[-1])
-        pos = np.column_stack([np.interp(pulse_t, times, positions[:, j]) for j in range(3)])
-        rpy = np.column_stack([np.interp(pulse_t, times, attitudes[:, j]) for j in range(3)])
+        pose = np.empty((len(pulse_t), 6))  # north, east, down, roll, pitch, yaw at each pulse
+        for j in range(3):
+            pose[:, j] = np.interp(pulse_t, times, positions[:, j])
+            pose[:, 3 + j] = np.interp(pulse_t, times, attitudes[:, j])
+        pos, rpy = pose[:, :3], pose[:, 3:]
         pan = self.mount.angles_at(pulse_t) if self.mount.moving else None
         rays = self.sensor.rays(pulse_t, pos, rpy, pan)
         # No containment test: the mount is in free air until the loop detects a collision.
@@ -387,15 +384,15 @@ class _TrajectoryLog:
         }
 
 
-def _pose_into(state: AircraftState, i: int, times, positions, attitudes) -> None:
-    times[i] = state.time_s
-    positions[i] = state.pos_ned_m
-    attitudes[i, 0] = state.roll_rad
-    attitudes[i, 1] = state.pitch_rad
-    yaw = state.yaw_rad
-    if i > 0:  # unwrap, so interpolation between 359 and 1 degrees goes the short way
-        yaw = attitudes[i - 1, 2] + math.remainder(yaw - attitudes[i - 1, 2], 2.0 * math.pi)
-    attitudes[i, 2] = yaw
+def _poses(samples: list[StateSample]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(K,) times, (K, 3) positions and (K, 3) attitudes of a tick's samples, the yaw unwrapped
+    so that interpolation between 359 and 1 degrees goes the short way."""
+    poses = np.array([s[:7] for s in samples])  # time, north, east, down, roll, pitch, yaw
+    yaw = poses[0, 6]
+    for i in range(1, len(samples)):
+        yaw += math.remainder(samples[i].yaw_rad - yaw, 2.0 * math.pi)
+        poses[i, 6] = yaw
+    return poses[:, 0], poses[:, 1:4], poses[:, 4:7]
 
 
 def _plausible(state: AircraftState) -> bool:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -59,3 +60,26 @@ class AircraftState:
                 ),
             )
         )
+
+
+class StateSample(NamedTuple):
+    """One flight-model step as the loop reads it between control ticks: the pose (SI, local
+    NED, as `AircraftState`) and the backend's own record, from which the flight model's
+    `state_of` makes the full state. Cheaper than a state: the loop takes a sample after every
+    step and makes a state only of the samples it uses (the tick's last, or a contact's).
+    """
+
+    time_s: float
+    north_m: float
+    east_m: float
+    down_m: float
+    roll_rad: float
+    pitch_rad: float
+    yaw_rad: float
+    record: Any  # the backend's: what its `state_of` needs
+
+
+def sample_of(state: AircraftState) -> StateSample:
+    """The sample of a state already made (a flight model whose `state()` is cheap)."""
+    n, e, d = state.pos_ned_m
+    return StateSample(state.time_s, n, e, d, state.roll_rad, state.pitch_rad, state.yaw_rad, state)

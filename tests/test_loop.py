@@ -14,7 +14,7 @@ from sim3d.controllers.logic import LogicMode
 from sim3d.loop import MODES, fly, seed_streams
 from sim3d.outcome import Outcome
 from sim3d.output.recorder import MemoryRecorder
-from sim3d.state import AircraftState
+from sim3d.state import AircraftState, sample_of
 
 # A 600 x 300 m map with one 40 m tall slab across the way north at north 300..320 m.
 _SLAB_CITY = {
@@ -191,6 +191,12 @@ class _StubFDM:
 
     def set_bank_limit(self, _):
         pass
+
+    def sample(self):
+        return sample_of(self.state())
+
+    def state_of(self, sample):
+        return sample.record
 
     def command(self, **_):
         pass

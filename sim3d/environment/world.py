@@ -17,6 +17,7 @@ building reports the wall it exits through; containment is by ray parity
 from __future__ import annotations
 
 import contextlib
+import itertools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -247,11 +248,11 @@ class World:
 
     # -- spheres ------------------------------------------------------------------------------
 
-    def _closest_m(self, point_enu: np.ndarray, radius_m: float, search_m: float):
-        """Smallest signed surface distance to the sphere and its kind, among solid bodies."""
+    def _closest_m(self, position: list[float], radius_m: float, search_m: float):
+        """Smallest signed surface distance to the sphere at the ENU `position` and its kind,
+        among solid bodies."""
         best, best_kind = np.inf, ObstacleKind.NONE
         shape = self._sphere(radius_m)
-        position = point_enu.tolist()
         for body, kind in self._solid_bodies_near(position, search_m + radius_m):
             points = pybullet.getClosestPoints(
                 bodyA=-1,
@@ -283,7 +284,10 @@ class World:
         surface within `search_m`; (inf, NONE) if none. The ground does not count. One query,
         no containment test (its cost grows with `search_m`).
         """
-        point_enu = ned_to_enu(np.asarray(point_ned_m, dtype=float).reshape(3))
+        north, east, down = np.asarray(point_ned_m, dtype=float).reshape(3).tolist()
+        return self._nearest_enu([east, north, -down], search_m)
+
+    def _nearest_enu(self, point_enu: list[float], search_m: float) -> tuple[float, ObstacleKind]:
         distance, kind = self._closest_m(point_enu, _PROBE_RADIUS_M, search_m)
         if distance > search_m:
             return float("inf"), ObstacleKind.NONE
@@ -306,13 +310,21 @@ class World:
             raise ValueError(f"path_ned_m {path.shape}: expected (K, 3) with K >= 2")
         if not radius_m > 0.0:
             raise ValueError(f"radius_m = {radius_m}: expected > 0")
-        segment_m = np.linalg.norm(np.diff(path, axis=0), axis=1)
-        reach_m = float(segment_m.sum()) + radius_m
+        # Scalar Python on the few points of a tick's path: a fifth of the numpy calls' cost,
+        # the same numbers (each length summed x, y, z in order, as numpy's row norm does).
+        points = path.tolist()
+        reach_m = 0.0
+        for (n0, e0, d0), (n1, e1, d1) in itertools.pairwise(points):
+            dn, de, dd = n1 - n0, e1 - e0, d1 - d0
+            reach_m += math.sqrt(dn * dn + de * de + dd * dd)
+        reach_m += radius_m
         # Search at least the path's reach, so an end point with nothing in range proves the
         # whole path free (a larger search only makes the clearance exact further out).
-        clearance, nearest = self.nearest_obstacle(path[-1], max(search_m, reach_m + 1.0))
-        low = np.flatnonzero(-path[1:, 2] <= radius_m)
-        ground_segment = int(low[0]) + 1 if len(low) else len(path)
+        north, east, down = points[-1]
+        clearance, nearest = self._nearest_enu([east, north, -down], max(search_m, reach_m + 1.0))
+        ground_segment = next(
+            (i for i in range(1, len(points)) if -points[i][2] <= radius_m), len(points)
+        )
         if clearance <= reach_m:
             for i in range(1, ground_segment):
                 kind = self._capsule_contact(path[i - 1], path[i], radius_m)

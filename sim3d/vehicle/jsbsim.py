@@ -17,7 +17,7 @@ import numpy as np
 
 from sim3d.errors import AircraftError, UnknownNameError
 from sim3d.quiet import quiet_native
-from sim3d.state import AircraftState
+from sim3d.state import AircraftState, StateSample
 from sim3d.vehicle import jsbsim_props as jp
 from sim3d.vehicle.model import FlightStart, check_start
 
@@ -226,22 +226,31 @@ class JSBSimFDM:
 
     def state(self) -> AircraftState:
         """The current state, in SI units and local NED."""
-        lat, lon, alt, t, v_n, v_e, v_d, phi, theta, psi, p, q, r, vt, agl, alpha, beta = [
-            read() for read in self._state_readers
-        ]
+        return self.state_of(self.sample())
+
+    def sample(self) -> StateSample:
+        """The current pose, and the raw property values `state_of` makes the state of."""
+        raw = [read() for read in self._state_readers]
+        return StateSample(
+            raw[3] - self._time_origin_s,
+            (raw[0] - self._lat0) * self._m_per_rad[0],
+            (raw[1] - self._lon0) * self._m_per_rad[1],
+            -raw[2],
+            raw[7],
+            raw[8],
+            raw[9],
+            raw,
+        )
+
+    def state_of(self, sample: StateSample) -> AircraftState:
+        _, _, _, _, v_n, v_e, v_d, _, _, _, p, q, r, vt, agl, alpha, beta = sample.record
         return AircraftState(
-            time_s=t - self._time_origin_s,
-            pos_ned_m=np.array(
-                [
-                    (lat - self._lat0) * self._m_per_rad[0],
-                    (lon - self._lon0) * self._m_per_rad[1],
-                    -alt,
-                ]
-            ),
+            time_s=sample.time_s,
+            pos_ned_m=np.array([sample.north_m, sample.east_m, sample.down_m]),
             vel_ned_mps=np.array([v_n * jp.FT_TO_M, v_e * jp.FT_TO_M, v_d * jp.FT_TO_M]),
-            roll_rad=phi,
-            pitch_rad=theta,
-            yaw_rad=psi,
+            roll_rad=sample.roll_rad,
+            pitch_rad=sample.pitch_rad,
+            yaw_rad=sample.yaw_rad,
             rates_body_radps=np.array([p, q, r]),
             airspeed_mps=vt * jp.FT_TO_M,
             height_agl_m=agl * jp.FT_TO_M,

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sim3d.errors import AircraftError, ConfigError
-from sim3d.state import AircraftState
+from sim3d.state import AircraftState, StateSample, sample_of
 from sim3d.vehicle.model import FlightStart, check_start
 
 G_MPS2 = 9.80665
@@ -105,6 +105,12 @@ class KinematicFDM:
             self._phi_rate = (phi_new - self._phi) / dt
             self._phi, self._v, self._psi_rate = phi_new, v_new, psi_rate
             self._t += dt
+
+    def sample(self) -> StateSample:
+        return sample_of(self.state())  # a state is as cheap as a sample here
+
+    def state_of(self, sample: StateSample) -> AircraftState:
+        return sample.record
 
     def state(self) -> AircraftState:
         psi = self._psi % (2.0 * math.pi)

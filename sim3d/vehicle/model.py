@@ -16,7 +16,7 @@ from typing import Protocol
 import numpy as np
 
 from sim3d.errors import AircraftError
-from sim3d.state import AircraftState
+from sim3d.state import AircraftState, StateSample
 
 
 @dataclass(frozen=True)
@@ -99,4 +99,14 @@ class FlightModel(Protocol):
 
     def state(self) -> AircraftState:
         """The current state, SI units, local NED."""
+        ...
+
+    def sample(self) -> StateSample:
+        """The current pose and the record `state_of` turns into the state: the loop samples
+        every step and makes states only of the samples it uses. `state_of(sample())` equals
+        `state()` exactly (`sim3d.state.sample_of` serves a model whose state is cheap)."""
+        ...
+
+    def state_of(self, sample: StateSample) -> AircraftState:
+        """The full state of a sample this model took."""
         ...
