@@ -260,3 +260,48 @@ def test_bad_inputs_are_refused(street_world):
         street_world.cast_rays(np.zeros((2, 3)), np.array([[1.0, 0, 0]]), 10.0)
     with pytest.raises(ValueError, match="GROUND"):
         World({ObstacleKind.GROUND: box_enu((0, 1), (0, 1), (0, 1))})
+
+
+# -- the clearance field: a lower bound that lets a query with nothing in range be skipped ----
+
+
+@pytest.mark.parametrize("family", ["grid_a", "dense", "irregular"])
+def test_the_clearance_bound_never_exceeds_the_exact_distance(family):
+    """Near walls, over roofs, between poles: the field's bound is below PyBullet's exact
+    distance everywhere (a skipped query would otherwise hide an obstacle)."""
+    from sim3d.cities.generate import generate_city
+    from sim3d.cities.registry import resolve_city_spec
+    from sim3d.environment.world import _PROBE_RADIUS_M
+
+    city = generate_city(resolve_city_spec(family)[0], 4)
+    rng = np.random.default_rng(2)
+    with World.from_city(city) as world:
+        bounds = [m.bounds for m in city.meshes_enu.values() if len(m.faces)]
+        (e0, n0, _), (e1, n1, _) = (
+            np.min([b[0] for b in bounds], 0),
+            np.max([b[1] for b in bounds], 0),
+        )
+        points = np.column_stack(
+            [rng.uniform(e0, e1, 600), rng.uniform(n0, n1, 600), rng.uniform(2.0, 45.0, 600)]
+        )
+        tight = 0
+        for east, north, up in points.tolist():
+            exact, _ = world._closest_m([east, north, up], _PROBE_RADIUS_M, 25.0)  # inf beyond
+            bound = world._far.lower_bound_m(east, north)
+            assert bound <= exact + _PROBE_RADIUS_M, (east, north, up, bound, exact)
+            tight += exact - bound < 3.0
+        assert tight > 100  # the bound is close, not merely safe (it must skip queries)
+
+
+def test_skipping_queries_changes_no_flight(monkeypatch):
+    """The default mission's first 40 s with the field and without it: the same flight."""
+    from sim3d.config.scenario import MissionConfig, Scenario
+    from sim3d.environment.clearance_field import ClearanceField
+    from sim3d.loop import fly
+
+    scenario = Scenario(mission=MissionConfig(time_limit_s=40.0))
+    with_field = fly(scenario)
+    monkeypatch.setattr(ClearanceField, "lower_bound_m", lambda self, e, n: 0.0)  # never skip
+    exact = fly(scenario)
+    np.testing.assert_array_equal(with_field.pos_ned_m, exact.pos_ned_m)
+    assert with_field.result == exact.result

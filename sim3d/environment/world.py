@@ -34,6 +34,7 @@ with quiet_native((1, 2)):  # pybullet prints its build time on import
 
 from sim3d.cities.model import ObstacleKind
 from sim3d.environment import embree_rays
+from sim3d.environment.clearance_field import ClearanceField
 from sim3d.environment.containment import ParityContainment
 from sim3d.environment.mesh_pieces import mesh_pieces
 from sim3d.frames import ned_to_enu, quaternion_z_to
@@ -47,6 +48,9 @@ MAX_RAYS_PER_BATCH = 16383
 _THREADED_BATCH_MIN = 150
 # Sphere used to measure point clearance with getClosestPoints (its radius is added back).
 _PROBE_RADIUS_M = 0.01
+# The clearance field's bound must clear the search by this before a query is skipped: far
+# more than Bullet's collision margins (4 cm) by which a reported distance may fall short.
+_FAR_MARGIN_M = 0.5
 # Fields of one rayTestBatch result: (body id, link, hit fraction, position, normal).
 _BODY_OF, _FRACTION_OF = itemgetter(0), itemgetter(2)
 # Engines for `World.cast_rays`' first hits: PyBullet (the reference, always present) or Embree
@@ -142,6 +146,10 @@ class World:
             (b, k, tuple(lo.tolist()), tuple(hi.tolist())) for b, k, lo, hi in self._solid_boxes
         ]
         self._top_m = top_m + 1.0
+        # A cheap "nothing within r" for the clearance query (sim3d.environment.clearance_field).
+        self._far = ClearanceField(
+            m for k, m in meshes_enu.items() if ObstacleKind(k) is not ObstacleKind.GROUND
+        )
         self._containment = ParityContainment(
             self._ray_batch, self._ray_one, self._solid_bodies, self._kind_of_body, self._top_m
         )
@@ -288,6 +296,8 @@ class World:
         return self._nearest_enu([east, north, -down], search_m)
 
     def _nearest_enu(self, point_enu: list[float], search_m: float) -> tuple[float, ObstacleKind]:
+        if self._far.lower_bound_m(point_enu[0], point_enu[1]) > search_m + _FAR_MARGIN_M:
+            return float("inf"), ObstacleKind.NONE  # what the query would say, without it
         distance, kind = self._closest_m(point_enu, _PROBE_RADIUS_M, search_m)
         if distance > search_m:
             return float("inf"), ObstacleKind.NONE
