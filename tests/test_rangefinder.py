@@ -26,7 +26,9 @@ DEG = math.pi / 180.0
 HALF_ALPHA = 20.0 * DEG  # default alpha = 40 degrees
 MOUNT_X_M = RangefinderConfig().mount_body_m[0]  # the default mount is on the body x axis
 # Exact geometry: noise off and a fine quantisation step, so readings equal the truth.
-EXACT = RangefinderConfig(noise_std_m=0.0, resolution_m=1e-6)
+# The cone (axis + a ring of 4), not the default axis alone: most tests here are about the
+# footprint; those about the axis say divergence_rays=1.
+EXACT = RangefinderConfig(noise_std_m=0.0, resolution_m=1e-6, divergence_rays=5)
 assert RangefinderConfig().mount_body_m[1:] == (0.0, 0.0)
 
 
@@ -388,7 +390,7 @@ def test_dropouts_at_the_configured_rate():
 
 
 def test_same_seed_same_scans_different_seed_different():
-    config = RangefinderConfig(dropout_rate=0.2)
+    config = RangefinderConfig(dropout_rate=0.2, divergence_rays=5)
     distances = [50.0, 49.0, np.nan, 50.5, 51.0]
     a, b = (measure_fake(config, distances, pulses=200, seed=7) for _ in range(2))
     c = measure_fake(config, distances, pulses=200, seed=8)

@@ -546,6 +546,40 @@ TARGETS = (
 )  # fmt: skip
 
 
+# One ray a beam against the 5-ray cone, both robust_track, on the same missions.
+RAYS_COMPARE = tuple(
+    (label, WHERE / cone, setting, WHERE / f"rays1_{name}", "*")
+    for label, cone, setting, name in (
+        ("grid_a, calm, one 600 m leg", "track_calm", "*", "calm"),
+        ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", "track_default_mission", "*",
+         "default_mission"),
+        ("grid_a, 600 m, 5 m/s wind, light turbulence", "track_wind_5", "*", "wind_5"),
+        ("grid_a, 600 m, steady 7 m/s wind", "track_wind_7", "*", "wind_7"),
+        ("irregular, calm, 600 m", "track_irregular", "*", "irregular"),
+        ("dense, calm, 600 m", "track_dense", "*", "dense"),
+        ("narrow, calm, 600 m", "families_narrow", "controller_preset=robust_track", "narrow"),
+        ("old_town, calm, 600 m", "families_old_town", "controller_preset=robust_track",
+         "old_town"),
+    )
+)  # fmt: skip
+
+
+def ray_count_track() -> str:
+    """`robust_track` with one ray a beam against the 5-ray cone, everywhere it was flown,
+    with the pooled sign test."""
+    table = _paired_table(RAYS_COMPARE, "5 rays (the cone)", "1 ray (the axis)")
+    gained = lost = n = 0
+    for _label, cone, cone_setting, axis, axis_setting in RAYS_COMPARE:
+        base, new = _paired_outcomes(cone, cone_setting), _paired_outcomes(axis, axis_setting)
+        n += len(base)
+        gained += sum(new[k][1] and not base[k][1] for k in base)
+        lost += sum(base[k][1] and not new[k][1] for k in base)
+    p = _p_text(study_report.sign_test_p(gained, lost))
+    pooled = f"Pooled over the {n} paired missions: +{gained} / -{lost} for one ray ({p})."
+    body, _, code = table.rpartition("\n\n")
+    return f"{body}\n\n{pooled}\n\n{code}"
+
+
 def targets() -> str:
     """Where the default law stands against the issue's targets."""
     lines = ["| setting | target | `robust_track` [95 % CI] | met |", "| --- | ---: | --- | --- |"]
@@ -676,6 +710,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/benchmarks.md", "ray_engines"): ray_engines,
     ("docs/benchmarks.md", "stages"): stages,
     ("docs/rangefinder.md", "ray_count"): ray_count,
+    ("docs/rangefinder.md", "ray_count_track"): ray_count_track,
 }
 
 

@@ -91,7 +91,9 @@ class RangefinderConfig:
     noise_std_m: float = 0.1
     divergence_mrad: float = 10.0  # MRL100 full angle, 10 x 10 mrad (Table 1)
     # Axis + a ring of 4 on the footprint's edge: the fewest that see a thin pole anywhere in
-    # the footprint; chosen by cost (docs/rangefinder.md, tools/bench_rangefinder.py).
+    # the footprint. 1 (the axis alone, a fifth of the rays) flies no worse in paired studies
+    # of robust_3d and robust_track, nor resolved better (docs/rangefinder.md, "One ray or the
+    # cone"): the cone stays, the device's footprint and the sensor of every documented flight.
     divergence_rays: int = 5
     min_return_rays: int = 1  # rays that must return within one gate: 1 = Gazebo's range sensor
     return_gate_m: float = 1.0  # rays returning within this of the nearest form one return
