@@ -222,7 +222,8 @@ def _instrumented_points():
         (JSBSimFDM, "reset", "setup"),
         (World, "__init__", "setup"),
         (JSBSimFDM, "step", "jsbsim"),
-        (JSBSimFDM, "state", "state_read"),
+        (JSBSimFDM, "sample", "state_read"),  # every step (the loop's poses)
+        (JSBSimFDM, "state_of", "state_read"),  # the states the loop makes of them
         (Rangefinders, "pulse_times", "sensor_model"),
         (Rangefinders, "rays", "sensor_model"),
         (Rangefinders, "measure", "sensor_model"),
@@ -272,7 +273,7 @@ def _wrapper_cost_ns() -> float:
 
 STAGE_ROWS = (
     ("jsbsim", "JSBSim steps (FGFDMExec.run)"),
-    ("state_read", "state reads (JSBSimFDM.state)"),
+    ("state_read", "state reads (JSBSimFDM.sample, state_of)"),
     ("ray_cast_pybullet", "ray casts: pybullet.rayTestBatch"),
     ("ray_cast_embree", "ray casts: Embree (world.ray_engine)"),
     ("ray_cast_python", "ray casts: World.cast_rays, Python side"),

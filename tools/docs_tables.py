@@ -619,7 +619,7 @@ def helsinki() -> str:
 
 _STAGE_LABELS = (  # tools/bench.py's stage keys, as the page names them
     ("jsbsim", "JSBSim steps (`FGFDMExec.run`, 4 per tick)"),
-    ("state_read", "state reads (`JSBSimFDM.state`, 4 per tick)"),
+    ("state_read", "state reads (`JSBSimFDM.sample` every step, `state_of` once a tick)"),
     ("ray_cast_pybullet", "ray casts: `pybullet.rayTestBatch` (100 rays)"),
     ("ray_cast_embree", "ray casts: Embree (`EmbreeRays.cast`, 100 rays)"),
     ("ray_cast_python", "ray casts: `World.cast_rays`, Python side"),

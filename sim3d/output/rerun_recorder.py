@@ -9,8 +9,10 @@ Everything timed sits on the `sim_time` timeline (seconds of simulated time, a d
 timeline); docs/recording.md lists every entity and what it shows.
 
 Speed: the closed loop must not slow down much, so `tick` only appends the numbers to
-buffers; every `flush_every_ticks` ticks (2 s of flight by default) the buffers go out as a
-handful of columnar `send_columns` calls, one per entity. Every tick's scalars and pose and
+buffers; every `flush_every_ticks` ticks the buffers go out as a handful of columnar
+`send_columns` calls, one per entity. Rerun's cost is mostly per chunk, not per row: a file-only
+recording sends a minute of flight at a time (CPU +24 % against +30 % in 2 s blocks, five
+interleaved 90 s flights; docs/recording.md), a live one every 2 s so the viewer keeps up. Every tick's scalars and pose and
 every pulse's reading and hit point are in the recording; the beams themselves are drawn for the
 last pulse of each tick only (the viewer shows one tick at a time). The trail is cut
 into one entity per second (`world/trail/NNNNN`), each logged once, so the viewer shows the path
@@ -60,6 +62,10 @@ if TYPE_CHECKING:
     from sim3d.state import AircraftState
 
 
+LIVE_FLUSH_TICKS = 100  # a live viewer sees the flight at most this late (2 s at 50 Hz)
+FILE_FLUSH_TICKS = 3000  # a file-only recording's blocks (60 s at 50 Hz)
+
+
 class RerunRecorder:
     """Receives a flight and sends it to an .rrd file and/or live viewers.
 
@@ -68,8 +74,9 @@ class RerunRecorder:
     spawn: start the native viewer (`rerun`) and stream to it on `spawn_port`.
     serve: host the web viewer and a gRPC server bound to `serve_host` (loopback by default) on
     `web_port` / `grpc_port`; `web_url` is what to open. The server lives until `close`.
-    flush_every_ticks: ticks buffered per columnar send (2 s of flight at 50 Hz; fewer, larger
-    sends cost less). trail_piece_ticks: ticks per trail entity (the trail lags the aircraft by
+    flush_every_ticks: ticks buffered per columnar send; None: `LIVE_FLUSH_TICKS` (2 s of flight
+    at 50 Hz) when streaming to a viewer, `FILE_FLUSH_TICKS` (60 s) to a file alone (fewer,
+    larger sends cost less; a file is read after the flight). trail_piece_ticks: ticks per trail entity (the trail lags the aircraft by
     at most this, 1 s).
     A recording that cannot be written whole (a full disk: Rerun's writer thread stops, and its
     file has no footer) is not moved into place: `file_error` holds the OutputError to report
@@ -90,12 +97,14 @@ class RerunRecorder:
         spawn_port: int = 9876,
         grpc_port: int = 9877,
         web_port: int = 9090,
-        flush_every_ticks: int = 100,
+        flush_every_ticks: int | None = None,
         trail_piece_ticks: int = 50,
         clearance_range_m: float = 20.0,
     ) -> None:
         if path is None and not (spawn or serve):
             raise ValueError("RerunRecorder: give a path, spawn=True or serve=True")
+        if flush_every_ticks is None:
+            flush_every_ticks = LIVE_FLUSH_TICKS if spawn or serve else FILE_FLUSH_TICKS
         if flush_every_ticks < 1 or trail_piece_ticks < 1:
             raise ValueError(
                 f"flush_every_ticks = {flush_every_ticks}, trail_piece_ticks = "
