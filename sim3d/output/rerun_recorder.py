@@ -10,13 +10,14 @@ timeline); docs/recording.md lists every entity and what it shows.
 
 Speed: the closed loop must not slow down much, so `tick` only appends the numbers to
 buffers; every `flush_every_ticks` ticks the buffers go out as a handful of columnar
-`send_columns` calls, one per entity. Rerun's cost is mostly per chunk, not per row: a file-only
-recording sends a minute of flight at a time (CPU +24 % against +30 % in 2 s blocks, five
-interleaved 90 s flights; docs/recording.md), a live one every 2 s so the viewer keeps up. Every tick's scalars and pose and
-every pulse's reading and hit point are in the recording; the beams themselves are drawn for the
-last pulse of each tick only (the viewer shows one tick at a time). The trail is cut
-into one entity per second (`world/trail/NNNNN`), each logged once, so the viewer shows the path
-up to the time cursor at linear cost (lagging the aircraft by at most that second).
+`send_columns` calls, one per entity. Rerun's cost is mostly per chunk, not per row: a
+file-only recording sends a minute of flight at a time (CPU +24 % against +30 % in 2 s blocks,
+five interleaved 90 s flights; docs/recording.md), a live one every 2 s so the viewer keeps
+up. Every tick's scalars and pose and every pulse's reading and hit point are in the
+recording; the beams themselves are drawn for the last pulse of each tick only (the viewer
+shows one tick at a time). The trail is cut into one entity per second (`world/trail/NNNNN`),
+each logged once, so the viewer shows the path up to the time cursor at linear cost (lagging
+the aircraft by at most that second).
 
 Frames (sim3d.frames): the scene is ENU (x east, y north, z up), which is Rerun's
 RIGHT_HAND_Z_UP. The aircraft entity's transform takes *body* coordinates (x forward, y right
@@ -76,8 +77,8 @@ class RerunRecorder:
     `web_port` / `grpc_port`; `web_url` is what to open. The server lives until `close`.
     flush_every_ticks: ticks buffered per columnar send; None: `LIVE_FLUSH_TICKS` (2 s of flight
     at 50 Hz) when streaming to a viewer, `FILE_FLUSH_TICKS` (60 s) to a file alone (fewer,
-    larger sends cost less; a file is read after the flight). trail_piece_ticks: ticks per trail entity (the trail lags the aircraft by
-    at most this, 1 s).
+    larger sends cost less; a file is read after the flight). trail_piece_ticks: ticks per
+    trail entity (the trail lags the aircraft by at most this, 1 s).
     A recording that cannot be written whole (a full disk: Rerun's writer thread stops, and its
     file has no footer) is not moved into place: `file_error` holds the OutputError to report
     once the flight's result is out, and the temporary file is removed.
