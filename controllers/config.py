@@ -157,6 +157,10 @@ class GuidanceConfig:
     # side) and keep that way until both PIDs are idle; commit_tie_m: |D_L - D_R| below this is
     # a tie, broken toward the autopilot's wish.
     commit_tie_m: float = 2.0
+    # "commit" starts only when both obstacles close faster than this (m/s): a wall across the
+    # path closes at about the airspeed, a street's two side walls hardly at all while the
+    # aircraft weaves between them (there, the sum centres). 0 = any closing.
+    commit_closing_mps: float = 0.0
     # After an avoidance ends, fly wings level this long before the autopilot may turn back
     # toward the waypoint (s); and limit how fast the autopilot's roll may change (rad/s).
     return_delay_s: float = 0.0
@@ -226,6 +230,7 @@ class GuidanceConfig:
             "rate_deadband_mps",
             "ground_margin_m",
             "commit_tie_m",
+            "commit_closing_mps",
             "return_delay_s",
             "d_safe_turn_radii",
             "closing_only_m",

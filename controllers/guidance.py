@@ -106,7 +106,9 @@ class GuidanceLaw:
             PID(cfg.avoidance_pid, sign=-1.0, reset_on_zero=True),
             PID(cfg.avoidance_pid, sign=1.0, reset_on_zero=True),
         )
-        self.logic = LogicController(cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m)
+        self.logic = LogicController(
+            cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m, cfg.commit_closing_mps
+        )
         self.health = BeamHealthMonitor(cfg.health)
         self.reset()
 

@@ -83,10 +83,17 @@ class LogicController:
     For "sum" and "nearest" it is `logic_command` (no memory).
     """
 
-    def __init__(self, policy: str, bank_limit_rad: float, commit_tie_m: float = 2.0) -> None:
+    def __init__(
+        self,
+        policy: str,
+        bank_limit_rad: float,
+        commit_tie_m: float = 2.0,
+        commit_closing_mps: float = 0.0,
+    ) -> None:
         if policy not in ("sum", "nearest", "commit"):
             raise ValueError(f"logic_policy = {policy!r}: expected 'sum', 'nearest' or 'commit'")
         self.policy, self.bank_limit_rad, self.commit_tie_m = policy, bank_limit_rad, commit_tie_m
+        self.commit_closing_mps = commit_closing_mps  # both must close faster to commit
         self.reset()
 
     def reset(self) -> None:
@@ -109,7 +116,8 @@ class LogicController:
             )  # fmt: skip
         left, right = u_left_rad != 0.0, u_right_rad != 0.0
         if left and right:
-            if self._turn_sign == 0.0 and rate_left_mps < 0.0 and rate_right_mps < 0.0:
+            closing = -self.commit_closing_mps
+            if self._turn_sign == 0.0 and rate_left_mps < closing and rate_right_mps < closing:
                 self._turn_sign = self._choose(d_left_m, d_right_m, phi_ap_rad)
             if self._turn_sign != 0.0:
                 magnitude = max(abs(u_left_rad), abs(u_right_rad))

@@ -109,3 +109,16 @@ def test_commit_centres_in_a_canyon_that_does_not_close():
 
 def test_commit_is_limited_to_the_bank_limit():
     assert _commit().command(0.9, -0.1, 10.0, 40.0, CLOSING, CLOSING, AP) == (LIM, M.COMMIT_RIGHT)
+
+
+def test_commit_closing_threshold_commits_on_a_wall_ahead_not_on_a_slow_squeeze():
+    """commit_closing_mps = 3: both sides closing at 1 m/s (a street's walls while the aircraft
+    weaves) is not a dead end, and the sum centres; closing at 8 m/s (a wall across the path,
+    about the airspeed) commits as before. Without the threshold, 1 m/s commits."""
+    from sim3d.controllers.logic import LogicController
+
+    slow = LogicController("commit", LIM, commit_tie_m=2.0, commit_closing_mps=3.0)
+    cmd, mode = slow.command(0.2, -0.15, 20.0, 25.0, -1.0, -1.0, AP)
+    assert mode is M.BOTH_SUM and cmd == pytest.approx(0.05)
+    assert slow.command(0.2, -0.15, 20.0, 25.0, -8.0, -8.0, AP)[1] is M.COMMIT_RIGHT
+    assert _commit().command(0.2, -0.15, 20.0, 25.0, -1.0, -1.0, AP)[1] is M.COMMIT_RIGHT
