@@ -478,6 +478,19 @@ CLOSING_COMPARE = (
 )  # fmt: skip
 
 
+# The commit threshold on robust_track: (label, base, base setting, variant, setting).
+COMMIT_CLOSING_COMPARE = tuple(
+    (f"grid_a, `sim3d fly`'s mission; {v} m/s", WHERE / "track_default_mission", "*",
+     WHERE / "commit_closing_default_mission", f"controller.commit_closing_mps={v}")
+    for v in (2, 5)
+)  # fmt: skip
+
+
+def commit_closing() -> str:
+    """commit_closing_mps on top of `robust_track`, on the same missions."""
+    return _paired_table(COMMIT_CLOSING_COMPARE, "`robust_track`", "+ `commit_closing_mps`")
+
+
 # Track navigation through the pan's shaping, on robust_track.
 SHAPED_COMPARE = (
     ("irregular, calm, 600 m", WHERE / "track_irregular", "*", WHERE / "shaped_irregular", "*"),
@@ -711,6 +724,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/benchmarks.md", "stages"): stages,
     ("docs/rangefinder.md", "ray_count"): ray_count,
     ("docs/rangefinder.md", "ray_count_track"): ray_count_track,
+    ("docs/variants.md", "commit_closing"): commit_closing,
 }
 
 
