@@ -478,17 +478,21 @@ CLOSING_COMPARE = (
 )  # fmt: skip
 
 
-# The commit threshold on robust_track: (label, base, base setting, variant, setting).
-COMMIT_CLOSING_COMPARE = tuple(
-    (f"grid_a, `sim3d fly`'s mission; {v} m/s", WHERE / "track_default_mission", "*",
-     WHERE / "commit_closing_default_mission", f"controller.commit_closing_mps={v}")
-    for v in (2, 5)
+# The commitment's variants on robust_track: (label, base, base setting, variant, setting).
+COMMIT_COMPARE = tuple(
+    (f"grid_a, `sim3d fly`'s mission; `{key} = {v}`", WHERE / "track_default_mission", "*",
+     WHERE / folder, f"controller.{key}={v}")
+    for key, folder, values in (
+        ("commit_closing_mps", "commit_closing_default_mission", (2, 5)),
+        ("commit_tie_m", "commit_tie_default_mission", (10, 25)),
+    )
+    for v in values
 )  # fmt: skip
 
 
 def commit_closing() -> str:
-    """commit_closing_mps on top of `robust_track`, on the same missions."""
-    return _paired_table(COMMIT_CLOSING_COMPARE, "`robust_track`", "+ `commit_closing_mps`")
+    """The commitment's variants on top of `robust_track`, on the same missions."""
+    return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
 
 
 # Track navigation through the pan's shaping, on robust_track.
