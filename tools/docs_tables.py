@@ -513,13 +513,16 @@ def closing_only() -> str:
     return _paired_table(CLOSING_COMPARE, "`robust_track`", "+ `closing_only_m = 35`")
 
 
-def _paired_table(compare, base_name: str, new_name: str) -> str:
+def _paired_table(compare, base_name: str, new_name: str, pooled: str = "") -> str:
+    """One row per (label, base folder, setting, new folder, setting) on the same missions;
+    `pooled` names the new side in a line pooling every row's missions (none if empty)."""
     lines = [
         f"| where (unseen cities, root seed 1, 10 m/s) | N | {base_name} | {new_name} | "
         "gained / lost | p |",
         "| --- | ---: | --- | --- | --- | ---: |",
     ]
     folders = []
+    totals = [0, 0, 0]  # missions, gained, lost
     for label, base_folder, base_setting, new_folder, new_setting in compare:
         base = _paired_outcomes(base_folder, base_setting)
         new = _paired_outcomes(new_folder, new_setting)
@@ -528,12 +531,18 @@ def _paired_table(compare, base_name: str, new_name: str) -> str:
         folders += [base_folder, new_folder]
         gained = sum(new[k][1] and not base[k][1] for k in base)
         lost = sum(base[k][1] and not new[k][1] for k in base)
+        totals = [totals[0] + len(base), totals[1] + gained, totals[2] + lost]
         p = study_report.sign_test_p(gained, lost)
         lines.append(
             f"| {label} | {len(base)} | {_rate_ci([v[1] for v in base.values()])} | "
             f"{_rate_ci([v[1] for v in new.values()])} | +{gained} / -{lost} | "
             f"{_p_text(p).removeprefix('p = ').removeprefix('p ')} |"
         )
+    if pooled:
+        n, gained, lost = totals
+        p_text = _p_text(study_report.sign_test_p(gained, lost))
+        lines += ["", f"Pooled over the {n} paired missions: +{gained} / -{lost} for {pooled} "
+                  f"({p_text})."]  # fmt: skip
     return "\n".join([*lines, "", _code_line(*dict.fromkeys(folders))])
 
 
@@ -584,17 +593,7 @@ RAYS_COMPARE = tuple(
 def ray_count_track() -> str:
     """`robust_track` with one ray a beam against the 5-ray cone, everywhere it was flown,
     with the pooled sign test."""
-    table = _paired_table(RAYS_COMPARE, "5 rays (the cone)", "1 ray (the axis)")
-    gained = lost = n = 0
-    for _label, cone, cone_setting, axis, axis_setting in RAYS_COMPARE:
-        base, new = _paired_outcomes(cone, cone_setting), _paired_outcomes(axis, axis_setting)
-        n += len(base)
-        gained += sum(new[k][1] and not base[k][1] for k in base)
-        lost += sum(base[k][1] and not new[k][1] for k in base)
-    p = _p_text(study_report.sign_test_p(gained, lost))
-    pooled = f"Pooled over the {n} paired missions: +{gained} / -{lost} for one ray ({p})."
-    body, _, code = table.rpartition("\n\n")
-    return f"{body}\n\n{pooled}\n\n{code}"
+    return _paired_table(RAYS_COMPARE, "5 rays (the cone)", "1 ray (the axis)", pooled="one ray")
 
 
 def targets() -> str:

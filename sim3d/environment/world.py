@@ -147,9 +147,7 @@ class World:
         ]
         self._top_m = top_m + 1.0
         # A cheap "nothing within r" for the clearance query (sim3d.environment.clearance_field).
-        self._far = ClearanceField(
-            m for k, m in meshes_enu.items() if ObstacleKind(k) is not ObstacleKind.GROUND
-        )
+        self._far = ClearanceField(meshes_enu.values())  # solids only: GROUND was refused
         self._containment = ParityContainment(
             self._ray_batch, self._ray_one, self._solid_bodies, self._kind_of_body, self._top_m
         )
