@@ -179,6 +179,11 @@ class GuidanceConfig:
     # at twice it: a steady wind's crab (up to 30 deg at 5 m/s) is followed, calm air's few
     # degrees of sideslip in turns are not. 0 = follow every crab.
     pan_deadband_deg: float = 5.0
+    # Look into the turn: the pan mount leads the V by the turn this many seconds ahead, the
+    # coordinated turn rate g tan(roll) / V (V = airspeed_cmd_mps) times this, toward the
+    # lower wing, on top of track sensing's crab. A turn toward the goal at a junction then
+    # sees the corner it is about to cut, which the V on the nose does not. 0 = off.
+    pan_turn_lead_s: float = 0.0
     # Track navigation through the same shaping: the autopilot steers heading + the shaped crab
     # (the course in a wind, the heading in calm air, where the course differs only by a turn's
     # sideslip). Used only with track_navigation.
@@ -235,6 +240,7 @@ class GuidanceConfig:
             "d_safe_turn_radii",
             "closing_only_m",
             "pan_deadband_deg",
+            "pan_turn_lead_s",
         ):
             v = getattr(self, name)
             require(name, v, finite(v) and v >= 0.0, "a finite number >= 0")

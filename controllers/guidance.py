@@ -29,6 +29,7 @@ _MIN_COURSE_SPEED_MPS = 1.0
 # Track sensing follows the crab angle through a first-order low-pass of this time constant:
 # a wind's crab changes over seconds (a turn), sideslip in a turn's entry within a second.
 _CRAB_TAU_S = 1.0
+_G_MPS2 = 9.80665  # standard gravity: the coordinated turn rate of the turn-lead pan
 
 
 @dataclass(frozen=True, slots=True)
@@ -214,6 +215,9 @@ class GuidanceLaw:
                 pan_cmd = shaped_crab
             if shaped_nav:  # the course, but only for a wind's crab
                 steer_rad = heading_rad + shaped_crab
+        if cfg.pan_turn_lead_s > 0.0:  # look into the turn: where the track will be
+            turn_rate_radps = _G_MPS2 * math.tan(roll_rad) / cfg.airspeed_cmd_mps
+            pan_cmd += cfg.pan_turn_lead_s * turn_rate_radps
         if cfg.track_navigation and not shaped_nav and course_rad is not None:
             steer_rad = course_rad
         phi_ap = self.autopilot.step(self.waypoints.current, north, east, steer_rad, dt_s)

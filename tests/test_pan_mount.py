@@ -105,6 +105,23 @@ def test_a_course_too_slow_to_know_brings_the_beams_back():
     assert law.step(*args, 0.02, (0.5, 0.5, 0.0)).pan_cmd_rad == 0.0
 
 
+@pytest.mark.parametrize("roll_deg", [30.0, -30.0])
+def test_the_turn_lead_pans_toward_the_lower_wing_by_the_turn_ahead(roll_deg):
+    """Banked 30 deg at 10 m/s the coordinated turn is g tan(30 deg) / 10 = 0.566 rad/s; a
+    0.5 s lead pans the V 16.2 deg into the turn (right wing down: toward the right); off, or
+    wings level, nothing."""
+    args = (np.zeros(0), np.zeros((0, 2)))
+    pose = (np.array([0.0, 0.0, -30.0]), 0.0, 30.0, 0.02, (10.0, 0.0, 0.0))
+    roll = math.radians(roll_deg)
+    lead = GuidanceLaw(override_config(pan_turn_lead_s=0.5), [[1000.0, 0.0]])
+    expected = 0.5 * 9.80665 * math.tan(roll) / 10.0
+    assert lead.step(*args, roll, 0.0, *pose).pan_cmd_rad == pytest.approx(expected, rel=1e-12)
+    assert math.degrees(expected) == pytest.approx(math.copysign(16.22, roll_deg), abs=0.01)
+    assert lead.step(*args, 0.0, 0.0, *pose).pan_cmd_rad == 0.0
+    off = GuidanceLaw(override_config(pan_turn_lead_s=0.0), [[1000.0, 0.0]])
+    assert off.step(*args, roll, 0.0, *pose).pan_cmd_rad == 0.0
+
+
 def override_config(**fields):
     return dataclasses.replace(ROBUST_3D, **fields)
 
