@@ -490,6 +490,19 @@ COMMIT_COMPARE = tuple(
 )  # fmt: skip
 
 
+# Looking into the turn (the pan leads the V by the turn ahead), on robust_track.
+LEAD_COMPARE = tuple(
+    (f"grid_a, `sim3d fly`'s mission; `pan_turn_lead_s = {v}`", WHERE / "track_default_mission",
+     "*", WHERE / "lead_default_mission", f"controller.pan_turn_lead_s={v}")
+    for v in (0.3, 0.6)
+)  # fmt: skip
+
+
+def turn_lead() -> str:
+    """pan_turn_lead_s on top of `robust_track`, on the same missions."""
+    return _paired_table(LEAD_COMPARE, "`robust_track`", "+ the turn lead")
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -728,6 +741,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/rangefinder.md", "ray_count"): ray_count,
     ("docs/rangefinder.md", "ray_count_track"): ray_count_track,
     ("docs/variants.md", "commit_closing"): commit_closing,
+    ("docs/variants.md", "turn_lead"): turn_lead,
 }
 
 
