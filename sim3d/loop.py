@@ -175,8 +175,10 @@ class ClosedLoop:
         self.steps_per_tick = config.rates.fdm_steps_per_tick
         self.tick_s = self.steps_per_tick * fdm.dt_s
         self.radius_m = config.aircraft.collision_radius_m
-        # The recorder's clearance plot is exact up to this distance (inf beyond it).
+        # The recorder's clearance plot is exact up to this distance (inf beyond it), measured
+        # on every plot_every-th tick (the query's cost grows with the distance).
         self.plot_clearance_m = max(recorder.clearance_range_m, self.radius_m)
+        self.plot_every = max(int(recorder.clearance_every_ticks), 1)
 
     def start(self) -> None:
         m = self.mission
@@ -195,6 +197,7 @@ class ClosedLoop:
         self.ended = False
         self._goal = m.waypoints_ne_m[-1]
         self._pending: tuple | None = None  # the last tick's (scan, law output, clearance)
+        self._ticks_to_plot = 0  # ticks until the recorder's next clearance sample
 
     @property
     def time_up(self) -> bool:
@@ -259,8 +262,12 @@ class ClosedLoop:
         # serves the collision test (nothing tunnels between physics steps, at any rate), the
         # clearance metric and the recorder. Its search radius shrinks with the flight's
         # minimum clearance so far (the query's cost grows with it), never below what the
-        # recorder plots.
-        search_m = max(min(self._min_clearance_m, _CLEARANCE_SEARCH_M), self.plot_clearance_m)
+        # recorder plots on the ticks it samples.
+        search_m = min(self._min_clearance_m, _CLEARANCE_SEARCH_M)
+        plotted = self._ticks_to_plot == 0
+        self._ticks_to_plot = (self._ticks_to_plot - 1) % self.plot_every
+        if plotted:
+            search_m = max(search_m, self.plot_clearance_m)
         swept = self.world.sweep_sphere(positions, self.radius_m, search_m)
         clearance, end = swept.clearance_m, n
         if swept.contact is not ObstacleKind.NONE:
@@ -281,7 +288,9 @@ class ClosedLoop:
         self._mode_ticks[out.mode] += 1
         self._max_roll = max(self._max_roll, abs(state.roll_rad))
         self._min_alt = min(self._min_alt, state.altitude_m)
-        self._pending = (scan, out, clearance)
+        # The recorder's sample: exact to its range on its ticks, and at a contact (near 0).
+        sampled = plotted or self.touched is not ObstacleKind.NONE
+        self._pending = (scan, out, clearance if sampled else math.nan)
         return out
 
     def apply(self, roll_rad: float) -> None:

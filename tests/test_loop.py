@@ -83,6 +83,36 @@ def test_flying_into_a_slab_without_avoidance_is_a_collision():
     assert flight.result.metrics.min_clearance_m <= 0.71
 
 
+class _SampledClearance(MemoryRecorder):
+    clearance_range_m = 30.0
+    clearance_every_ticks = 4
+
+
+def test_the_recorder_gets_the_clearance_on_its_ticks_exact_to_its_range():
+    """Straight at the slab: on every 4th tick (the first included) the clearance is the
+    distance to its south face when within 30 m (farther: that, or inf for a gap); NaN on the
+    ticks between; the contact tick's clearance is sent whatever its place."""
+    rec = _SampledClearance()
+    flight = fly(
+        _scenario(controller__avoidance_pid__kp=0.0, controller__rate_weight_s=0.0),
+        city=_city(waypoints=[[500.0, 150.0]]),
+        recorder=rec,
+    )
+    assert flight.result.outcome is Outcome.COLLISION
+    clearance = np.array(rec.clearances_m)
+    north = np.array([s.pos_ned_m[0] for s in rec.states])
+    last = len(clearance) - 1
+    for i, (c, n) in enumerate(zip(clearance, north, strict=True)):
+        if i % 4 and i != last:
+            assert math.isnan(c), i
+        elif 300.0 - n <= 30.0:
+            assert c == pytest.approx(300.0 - n, abs=0.05), i
+        else:  # beyond the range: a gap, or exact where the loop's own search reached
+            assert c == math.inf or c == pytest.approx(300.0 - n, abs=0.05), i
+    assert np.sum(np.isfinite(clearance)) >= 30 // 0.2 // 4 - 1  # the last 30 m were sampled
+    assert last % 4 and clearance[-1] <= 0.71  # the contact, off the 4-tick grid
+
+
 @pytest.mark.parametrize("control_hz", [2.0, 5.0, 10.0, 50.0])
 def test_a_slab_is_a_collision_at_every_control_rate(control_hz):
     """The aircraft cannot tunnel: at 5 Hz a tick is 2 m, at 2 Hz 5 m, and a per-tick test of

@@ -166,11 +166,11 @@ def test_recording_holds_the_scene_and_every_tick(recorded):
         "/plots/roll_deg",
         "/plots/altitude_m",
         "/plots/airspeed_mps",
-        "/plots/clearance_m",
         "/plots/mode",
     ]
     for entity in per_tick:
         assert rows.get(entity) == TICKS, (entity, rows.get(entity))
+    assert rows["/plots/clearance_m"] == TICKS // 5  # measured on every 5th tick
     assert rows["/plots/range/raw"] == PULSES  # every pulse's reading
     trail = sorted(e for e in rows if e.startswith("/world/trail/"))
     assert len(trail) == TICKS // 50  # one piece per flush (50 ticks)

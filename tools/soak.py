@@ -73,6 +73,7 @@ class SoakWatcher:
     """A recorder that keeps nothing but counts: memory samples, ticks, pulses, NaN."""
 
     clearance_range_m = 0.0
+    clearance_every_ticks = 1
 
     def __init__(self, sample_s: float) -> None:
         self.sample_s = sample_s

@@ -18,8 +18,11 @@ if TYPE_CHECKING:
 
 
 class Recorder(Protocol):
-    # The loop passes each tick's clearance exactly up to this distance (inf beyond it).
+    # The loop passes the clearance, exact up to at least this distance (inf beyond what it
+    # searched), on every `clearance_every_ticks`-th tick, the first included, and at a contact;
+    # NaN (not measured) on the others.
     clearance_range_m: float
+    clearance_every_ticks: int
 
     def begin(self, config: FlightConfig, sensor: Rangefinders) -> None:
         """Once, before the first tick: the flight as resolved (its city, mission, controller
@@ -40,6 +43,7 @@ class Recorder(Protocol):
 
 class NullRecorder:
     clearance_range_m = 0.0
+    clearance_every_ticks = 1
 
     def begin(self, config, sensor) -> None:
         pass
@@ -58,6 +62,7 @@ class MemoryRecorder:
     """Keeps everything it receives, for tests and plots."""
 
     clearance_range_m = 100.0
+    clearance_every_ticks = 1
 
     def __init__(self) -> None:
         self.config = None  # the FlightConfig the flight was resolved to

@@ -52,6 +52,10 @@ COLUMN = {name: i for i, name in enumerate(TICK_COLUMNS)}
 _DEG = 180.0 / math.pi
 
 
+# Sampled every few ticks (NaN between): the recorder sends only its measured rows.
+CLEARANCE_ENTITY = "plots/clearance_m"
+
+
 def _series(entity, columns, names, colours, scale=1.0):
     return (entity, [COLUMN[c] for c in columns], names, colours, scale)
 
@@ -91,7 +95,7 @@ SERIES = (
         [(60, 130, 230), (150, 150, 150)],
     ),
     _series("plots/airspeed_mps", ("airspeed",), ["airspeed"], [(60, 130, 230)]),
-    _series("plots/clearance_m", ("clearance",), ["clearance"], [(200, 80, 200)]),
+    _series(CLEARANCE_ENTITY, ("clearance",), ["clearance"], [(200, 80, 200)]),
     _series("plots/mode", ("mode",), ["logic mode"], [(30, 30, 30)]),
     # The beams' pan mount command (track sensing; 0 = body-fixed beams), degrees.
     _series("plots/pan_deg", ("pan_cmd",), ["pan command"], [(120, 90, 40)], _DEG),

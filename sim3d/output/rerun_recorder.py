@@ -13,8 +13,8 @@ buffers; every `flush_every_ticks` ticks the buffers go out as a handful of colu
 `send_columns` calls, one per entity. Rerun's cost is mostly per chunk, not per row: a
 file-only recording sends a minute of flight at a time (CPU +24 % against +30 % in 2 s blocks,
 five interleaved 90 s flights; docs/recording.md), a live one every 2 s so the viewer keeps
-up. Every tick's scalars and pose and every pulse's reading and hit point are in the
-recording; the beams themselves are drawn for the last pulse of each tick only (the viewer
+up. Every tick's scalars (the clearance at 10 Hz: its query is the loop's costliest extra)
+and pose and every pulse's reading and hit point are in the recording; the beams themselves are drawn for the last pulse of each tick only (the viewer
 shows one tick at a time). The trail is cut into one entity per second (`world/trail/NNNNN`),
 each logged once, so the viewer shows the path up to the time cursor at linear cost (lagging
 the aircraft by at most that second).
@@ -42,6 +42,7 @@ from sim3d.output.airframe import PORT_RGB, STARBOARD_RGB
 from sim3d.output.plot import MODE_STYLE, mode_runs
 from sim3d.output.rerun_layout import (
     ACTING_RGBA,
+    CLEARANCE_ENTITY,
     COLUMN,
     IDLE_RGBA,
     MODE_RGB,
@@ -83,7 +84,9 @@ class RerunRecorder:
     file has no footer) is not moved into place: `file_error` holds the OutputError to report
     once the flight's result is out, and the temporary file is removed.
     clearance_range_m: the clearance plot is exact up to this distance (the loop's query
-    costs more the farther it looks); farther is a gap.
+    costs more the farther it looks); farther is a gap. clearance_every_ticks: the loop
+    measures it on every this many ticks (5: 10 Hz at 50 Hz control, a metre of flight apart),
+    not on every tick, which cost a fifth of the recording's overhead.
     """
 
     def __init__(
@@ -101,20 +104,23 @@ class RerunRecorder:
         flush_every_ticks: int | None = None,
         trail_piece_ticks: int = 50,
         clearance_range_m: float = 20.0,
+        clearance_every_ticks: int = 5,
     ) -> None:
         if path is None and not (spawn or serve):
             raise ValueError("RerunRecorder: give a path, spawn=True or serve=True")
         if flush_every_ticks is None:
             flush_every_ticks = LIVE_FLUSH_TICKS if spawn or serve else FILE_FLUSH_TICKS
-        if flush_every_ticks < 1 or trail_piece_ticks < 1:
+        if flush_every_ticks < 1 or trail_piece_ticks < 1 or clearance_every_ticks < 1:
             raise ValueError(
                 f"flush_every_ticks = {flush_every_ticks}, trail_piece_ticks = "
-                f"{trail_piece_ticks}: expected >= 1"
+                f"{trail_piece_ticks}, clearance_every_ticks = {clearance_every_ticks}: "
+                "expected >= 1"
             )
         self.path = Path(path) if path is not None else None
         self.recording_name = recording_name
         # Read by the loop: the clearance it passes is exact up to here, inf (a gap) beyond.
         self.clearance_range_m = clearance_range_m
+        self.clearance_every_ticks = clearance_every_ticks
         self.web_url: str | None = None
         self.live_error: str | None = None  # why streaming to a live viewer failed, if it did
         self._tmp_path: Path | None = None
@@ -269,8 +275,13 @@ class RerunRecorder:
         times = rr.TimeColumn(TIMELINE, duration=rows[:, COLUMN["t"]])
         for entity, cols, _names, _colours, scale in SERIES:
             values = rows[:, cols] * scale
+            at = times
+            if entity == CLEARANCE_ENTITY:  # only the ticks the loop measured it on
+                measured = ~np.isnan(values[:, 0])
+                values = values[measured]
+                at = rr.TimeColumn(TIMELINE, duration=rows[measured, COLUMN["t"]])
             values[~np.isfinite(values)] = np.nan  # inf = "no obstacle": a gap, not a spike
-            rec.send_columns(entity, [times], rr.Scalars.columns(scalars=values))
+            rec.send_columns(entity, [at], rr.Scalars.columns(scalars=values))
 
         pos_enu = ned_to_enu(rows[:, COLUMN["north"] : COLUMN["down"] + 1])
         quats = body_to_enu_quaternions(rows[:, COLUMN["roll"] : COLUMN["yaw"] + 1])
