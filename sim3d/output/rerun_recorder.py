@@ -14,10 +14,11 @@ buffers; every `flush_every_ticks` ticks the buffers go out as a handful of colu
 file-only recording sends a minute of flight at a time (CPU +24 % against +30 % in 2 s blocks,
 five interleaved 90 s flights; docs/recording.md), a live one every 2 s so the viewer keeps
 up. Every tick's scalars (the clearance at 10 Hz: its query is the loop's costliest extra)
-and pose and every pulse's reading and hit point are in the recording; the beams themselves are drawn for the last pulse of each tick only (the viewer
-shows one tick at a time). The trail is cut into one entity per second (`world/trail/NNNNN`),
-each logged once, so the viewer shows the path up to the time cursor at linear cost (lagging
-the aircraft by at most that second).
+and pose and every pulse's reading and hit point are in the recording; the beams themselves
+are drawn for the last pulse of each tick only (the viewer shows one tick at a time). The
+trail is cut into one entity per second (`world/trail/NNNNN`), each logged once, so the viewer
+shows the path up to the time cursor at linear cost (lagging the aircraft by at most that
+second).
 
 Frames (sim3d.frames): the scene is ENU (x east, y north, z up), which is Rerun's
 RIGHT_HAND_Z_UP. The aircraft entity's transform takes *body* coordinates (x forward, y right
