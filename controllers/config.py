@@ -327,12 +327,20 @@ points; the pan follows the crab through a 1 s low-pass and a 5 degree deadband,
 sideslip in turns leaves the beams on the nose. The default of `sim3d fly`: as good as
 `robust_3d` in calm air, far better in wind (measured, docs/variants.md)."""
 
+ROBUST_LEAD = replace(ROBUST_TRACK, pan_turn_lead_s=0.3)
+"""`robust_track` looking into its turns (docs/variants.md, "Look into the turn"): the pan mount
+leads the V by the turn 0.3 s ahead, g tan(roll) / V x 0.3 s toward the lower wing (10 degrees
+at a 30 degree bank, 14 at the 40 degree limit), so a turn toward the goal sees the corner it
+cuts. Ahead of `robust_track` in each of the eight distributions it was flown in
+(docs/variants.md); the default of `sim3d fly`."""
+
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
     "jsbsim_tuned": JSBSIM_TUNED,
     "robust": ROBUST,
     "robust_3d": ROBUST_3D,
     "robust_track": ROBUST_TRACK,
+    "robust_lead": ROBUST_LEAD,
 }
 
 

@@ -27,6 +27,19 @@ def test_builtin_and_shipped_names_resolve():
     assert resolve_controller_preset("paper") is PRESETS["paper"]
 
 
+def test_the_default_is_robust_track_with_the_measured_turn_lead():
+    """docs/variants.md measured `robust_lead` as robust_track + pan_turn_lead_s = 0.3 (the
+    rows were flown that way): the preset must be exactly that, and the default."""
+    from dataclasses import asdict
+
+    from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET
+
+    lead, track = asdict(PRESETS["robust_lead"]), asdict(PRESETS["robust_track"])
+    assert {k for k in lead if lead[k] != track[k]} == {"pan_turn_lead_s"}
+    assert (lead["pan_turn_lead_s"], track["pan_turn_lead_s"]) == (0.3, 0.0)
+    assert DEFAULT_CONTROLLER_PRESET == "robust_lead"
+
+
 def test_shipped_files_name_themselves_and_differ_from_their_base():
     for name in file_preset_names():
         config = resolve_controller_preset(name)

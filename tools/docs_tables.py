@@ -203,8 +203,11 @@ def choosing() -> str:
 
 
 GALLERY = (  # (sweep folder under docs/data, setting, label, figure name)
-    ("where_users_fly/track_calm", "baseline", "`robust_track` (the default)",
-     "failure_robust_track"),
+    ("where_users_fly/lead_calm", "baseline", "`robust_lead` (the default)",
+     "failure_robust_lead"),
+    ("where_users_fly/lead_default_mission", "controller.pan_turn_lead_s=0.3",
+     "`robust_lead`, `sim3d fly`'s mission", "failure_robust_lead_default_mission"),
+    ("where_users_fly/track_calm", "baseline", "`robust_track`", "failure_robust_track"),
     ("where_users_fly/track_default_mission", "baseline",
      "`robust_track`, `sim3d fly`'s mission", "failure_robust_track_default_mission"),
     ("variants/variants_grid_a_3d", "controller_preset=paper", "`paper`", "failure_paper"),
@@ -330,38 +333,50 @@ def d_safe() -> str:
 
 
 def headline() -> str:
-    """The README's headline: the default law (`robust_track`) and the paper's, each setting
+    """The README's headline: the default law (`robust_lead`) and the paper's, each setting
     named by its distribution, the calm figure first and the harder ones beside it."""
     paper = _rows_by_setting(VARIANTS / "variants_grid_a_3d")["controller_preset=paper"]
-    rows = {name: read_results(WHERE / name / "results.csv") for name in HEADLINE_SWEEPS}
-    calm = rows["track_calm"]
-    narrow, old_town = (
-        _rows_by_setting(WHERE / name)["controller_preset=robust_track"] for name in FAMILIES
-    )
-    median_s = statistics.median(float(r.time_s) for r in calm if r.reached)
+    rows = {name: _default_law_rows(name) for name in DEFAULT_LAW}
+    median_s = statistics.median(float(r.time_s) for r in rows["calm"] if r.reached)
     return (
-        "The default law, `robust_track`, over unseen cities it was not tuned on (root seed 1,\n"
+        "The default law, `robust_lead`, over unseen cities it was not tuned on (root seed 1,\n"
         '10 m/s, 30 m up; [docs/variants.md](docs/variants.md), "Where users fly"):\n\n'
         "| distribution | reached [95 % CI] |\n| --- | --- |\n"
-        f"| grid_a, calm air, one 600 m leg | {_rate(calm)} (median flight {median_s:.0f} s) |\n"
+        f"| grid_a, calm air, one 600 m leg | {_rate(rows['calm'])} (median flight "
+        f"{median_s:.0f} s) |\n"
         f"| grid_a, `sim3d fly`'s own mission (two waypoints, ~1.3 km) | "
-        f"{_rate(rows['track_default_mission'])} |\n"
+        f"{_rate(rows['default_mission'])} |\n"
         f"| grid_a, 600 m, 5 m/s wind (four directions), light turbulence | "
-        f"{_rate(rows['track_wind_5'])} |\n"
-        f"| grid_a, 600 m, steady 7 m/s wind (four directions) | {_rate(rows['track_wind_7'])} |\n"
-        f"| irregular (jittered streets), calm, 600 m | {_rate(rows['track_irregular'])} |\n"
-        f"| dense (clutter every 8 m), calm, 600 m | {_rate(rows['track_dense'])} |\n"
-        f"| narrow (27 m streets, mid-rise), calm, 600 m | {_rate(narrow)} |\n"
-        f"| old_town (crooked 20 m streets, low houses), calm, 600 m | {_rate(old_town)} |\n\n"
+        f"{_rate(rows['wind_5'])} |\n"
+        f"| grid_a, 600 m, steady 7 m/s wind (four directions) | {_rate(rows['wind_7'])} |\n"
+        f"| irregular (jittered streets), calm, 600 m | {_rate(rows['irregular'])} |\n"
+        f"| dense (clutter every 8 m), calm, 600 m | {_rate(rows['dense'])} |\n"
+        f"| narrow (27 m streets, mid-rise), calm, 600 m | {_rate(rows['narrow'])} |\n"
+        f"| old_town (crooked 20 m streets, low houses), calm, 600 m | "
+        f"{_rate(rows['old_town'])} |\n\n"
         f"The paper's law as published reaches {_rate(paper)} of the calm grid_a missions\n"
         "(rows in `docs/data/variants/variants_grid_a_3d` and `docs/data/where_users_fly`)."
     )
 
 
-HEADLINE_SWEEPS = (
-    "track_calm", "track_default_mission", "track_wind_5", "track_wind_7", "track_irregular",
-    "track_dense",
-)  # fmt: skip
+# The default law's rows (robust_lead: robust_track + pan_turn_lead_s = 0.3, flown so), per
+# distribution: (folder under where_users_fly, setting or "*" for all its rows).
+DEFAULT_LAW = {
+    "calm": ("lead_calm", "*"),
+    "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
+    "wind_5": ("lead_wind_5", "*"),
+    "wind_7": ("lead_wind_7", "*"),
+    "irregular": ("lead_irregular", "*"),
+    "dense": ("lead_dense", "*"),
+    "narrow": ("lead_narrow", "*"),
+    "old_town": ("lead_old_town", "*"),
+}
+
+
+def _default_law_rows(name: str) -> list:
+    folder, setting = DEFAULT_LAW[name]
+    rows = read_results(DATA / "where_users_fly" / folder / "results.csv")
+    return [r for r in rows if setting == "*" or r.setting == setting]
 
 
 WHERE = DATA / "where_users_fly"  # issue 18's baseline: the default law outside that distribution
@@ -503,6 +518,17 @@ def turn_lead() -> str:
     return _paired_table(LEAD_COMPARE, "`robust_track`", "+ the turn lead")
 
 
+def turn_lead_everywhere() -> str:
+    """pan_turn_lead_s = 0.3 on top of `robust_track` where the ray-count study flew it (its
+    eight distributions, the same missions), pooled."""
+    compare = [
+        (label, base, setting, WHERE / f"lead_{new.name.removeprefix('rays1_')}",
+         "controller.pan_turn_lead_s=0.3" if new.name == "rays1_default_mission" else "*")
+        for label, base, setting, new, _ in RAYS_COMPARE
+    ]  # fmt: skip
+    return _paired_table(compare, "`robust_track`", "+ 0.3 s turn lead", pooled="the turn lead")
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -570,18 +596,15 @@ def families() -> str:
 
 # Issue 18's targets, against the default law's rows: (setting, target %, folder, setting).
 TARGETS = (
-    ("grid_a, calm, 600 m legs (N = 500)", 99.0, WHERE / "track_calm", "*"),
-    ("`sim3d fly`'s mission over 200 grid_a seeds", 97.0, WHERE / "track_default_mission", "*"),
+    ("grid_a, calm, 600 m legs (N = 500)", 99.0, "calm"),
+    ("`sim3d fly`'s mission over 200 grid_a seeds", 97.0, "default_mission"),
     ("grid_a, 5 m/s wind from 4 directions x random headings, light turbulence", 95.0,
-     WHERE / "track_wind_5", "*"),
-    ("grid_a, 7 m/s steady wind, 4 directions x random headings", 90.0,
-     WHERE / "track_wind_7", "*"),
-    ("irregular", 95.0, WHERE / "track_irregular", "*"),
-    ("dense", 95.0, WHERE / "track_dense", "*"),
-    ("narrow (25-30 m streets, 20-40 m blocks; N = 60)", 95.0, WHERE / "families_narrow",
-     "controller_preset=robust_track"),
-    ("old town (18-22 m crooked streets, low houses; N = 60)", 95.0,
-     WHERE / "families_old_town", "controller_preset=robust_track"),
+     "wind_5"),
+    ("grid_a, 7 m/s steady wind, 4 directions x random headings", 90.0, "wind_7"),
+    ("irregular", 95.0, "irregular"),
+    ("dense", 95.0, "dense"),
+    ("narrow (25-30 m streets, 20-40 m blocks; N = 60)", 95.0, "narrow"),
+    ("old town (18-22 m crooked streets, low houses; N = 60)", 95.0, "old_town"),
 )  # fmt: skip
 
 
@@ -611,12 +634,12 @@ def ray_count_track() -> str:
 
 def targets() -> str:
     """Where the default law stands against the issue's targets."""
-    lines = ["| setting | target | `robust_track` [95 % CI] | met |", "| --- | ---: | --- | --- |"]
+    lines = ["| setting | target | `robust_lead` [95 % CI] | met |", "| --- | ---: | --- | --- |"]
     folders = []
-    for label, target, folder, setting in TARGETS:
-        reached = [v[1] for v in _paired_outcomes(folder, setting).values()]
+    for label, target, name in TARGETS:
+        reached = [r.reached for r in _default_law_rows(name)]
         k, n = sum(reached), len(reached)
-        folders.append(folder)
+        folders.append(WHERE / DEFAULT_LAW[name][0])
         met = "yes" if k / n >= target / 100 else "no"
         lines.append(f"| {label} | >= {target:g} % | {_rate_ci(reached)} of {n} | {met} |")
     return "\n".join([*lines, "", _code_line(*folders)])
@@ -742,6 +765,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/rangefinder.md", "ray_count_track"): ray_count_track,
     ("docs/variants.md", "commit_closing"): commit_closing,
     ("docs/variants.md", "turn_lead"): turn_lead,
+    ("docs/variants.md", "turn_lead_everywhere"): turn_lead_everywhere,
 }
 
 

@@ -66,6 +66,8 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     # robust_track's two, one at a time back to robust_3d's (docs/variants.md, "Where users fly")
     "no_track_sensing": (("controller.track_sensing", False),),
     "no_track_navigation": (("controller.track_navigation", False),),
+    # robust_lead's one, back to robust_track's (docs/variants.md, "Look into the turn")
+    "no_turn_lead": (("controller.pan_turn_lead_s", 0.0),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
