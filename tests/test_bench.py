@@ -68,3 +68,30 @@ def test_report_and_json(results, bench, tmp_path):
     back = json.loads(path.read_text())
     assert back["machine"]["cpu_model"]
     assert back["repeats"]["closed_loop_rtf"]
+
+
+def _instructions_tool():
+    spec = importlib.util.spec_from_file_location(
+        "bench_instructions", _TOOLS / "bench_instructions.py"
+    )
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_instruction_count_is_read_from_callgrind_and_a_bad_window_refused(capsys):
+    tool = _instructions_tool()
+    stderr = "==1== Events    : Ir\n==1== Collected : 6024271239\n==1==\n==1== I   refs: 6,0"
+    assert tool.collected(stderr) == 6024271239
+    with pytest.raises(RuntimeError, match="no instruction count"):
+        tool.collected("valgrind: command not found")
+    with pytest.raises(SystemExit):
+        tool.main(["--start-s", "5", "--seconds", "2"])
+    assert "expected 0 < start < end" in capsys.readouterr().err
+
+
+def test_the_measured_child_flies_recorded_and_headless():
+    """The child process the tool runs under valgrind, without valgrind: both kinds fly."""
+    tool = _instructions_tool()
+    for record in ([], ["--record"]):
+        assert tool.main(["--child", "0.5", *record]) == 0

@@ -1,0 +1,117 @@
+"""Benchmark: instructions per simulated second, counted by callgrind, for A/B runs a shared
+host cannot blur.
+
+    python tools/bench_instructions.py [--seconds 32] [--start-s 2] [--record] [--json F]
+
+CPU time on a shared VM moves by +-20 % between runs minutes apart (docs/benchmarks.md); the
+instructions a flight executes do not. Each configuration (headless; with `--record` also
+recording an .rrd) flies `sim3d fly`'s default mission twice under `valgrind --tool=callgrind`,
+cut at `--start-s` and at `--seconds` simulated seconds, and the difference over the
+difference in time is the steady cost of a simulated second: imports, city generation,
+model load and spin-up cancel out. Every thread counts (Rerun's writer included), run one at a
+time by valgrind, so a change's count is the same on every run of the same code. Instructions
+are not time (a cache miss costs more than an add): use it to rank changes, and CPU time on a
+quiet machine for the targets. Needs valgrind (`apt-get install valgrind`); a 30 s window
+takes about three minutes per configuration.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+from sim3d.atomic import write_text_atomic
+
+_COLLECTED = re.compile(r"Collected\s*:\s*(\d+)")
+
+
+def fly_child(seconds: float, record: bool) -> None:
+    """The measured process: the default mission cut at `seconds`, recorded or not."""
+    os.environ.setdefault("RERUN_TELEMETRY_ENABLED", "0")
+    from sim3d.config.scenario import MissionConfig, Scenario
+    from sim3d.loop import build_city, fly
+
+    scenario = Scenario(mission=MissionConfig(time_limit_s=seconds))
+    city = build_city(scenario)
+    import rerun  # noqa: F401  (imported either way: the import is not what is compared)
+
+    if not record:
+        fly(scenario, city=city)
+        return
+    from sim3d.output.rerun_recorder import RerunRecorder
+
+    with tempfile.TemporaryDirectory() as folder:
+        recorder = RerunRecorder(Path(folder) / "bench.rrd")
+        try:
+            fly(scenario, recorder=recorder, city=city)
+        finally:
+            recorder.close()
+
+
+def collected(stderr: str) -> int:
+    """The instruction count callgrind prints at exit ("Collected : N")."""
+    match = _COLLECTED.search(stderr)
+    if match is None:
+        raise RuntimeError(f"no instruction count in valgrind's output: {stderr[-300:]!r}")
+    return int(match.group(1))
+
+
+def count(seconds: float, record: bool) -> int:
+    """Instructions of one child flight, every thread."""
+    argv = [
+        "valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
+        sys.executable, __file__, "--child", str(seconds), *(["--record"] if record else []),
+    ]  # fmt: skip
+    done = subprocess.run(argv, capture_output=True, text=True, check=False)
+    if done.returncode != 0:
+        raise RuntimeError(f"the flight under valgrind failed: {done.stderr[-500:]}")
+    return collected(done.stderr)
+
+
+def per_sim_second(start_s: float, seconds: float, record: bool) -> float:
+    """M instructions per simulated second between `start_s` and `seconds`."""
+    return (count(seconds, record) - count(start_s, record)) / (seconds - start_s) / 1e6
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seconds", type=float, default=32.0, help="the longer flight, sim s")
+    p.add_argument("--start-s", type=float, default=2.0, help="the shorter flight, sim s")
+    p.add_argument("--record", action="store_true", help="also a flight recording an .rrd")
+    p.add_argument("--json", type=Path, help="write the figures here")
+    p.add_argument("--child", type=float, help=argparse.SUPPRESS)
+    args = p.parse_args(argv)
+    if args.child is not None:
+        fly_child(args.child, args.record)
+        return 0
+    if not 0.0 < args.start_s < args.seconds:
+        p.error(f"--start-s {args.start_s} and --seconds {args.seconds}: expected 0 < start < end")
+    if shutil.which("valgrind") is None:
+        print("valgrind not found: install it (apt-get install valgrind)", file=sys.stderr)
+        return 69
+    out = {"window_s": [args.start_s, args.seconds]}
+    out["headless_minstr_per_sim_s"] = per_sim_second(args.start_s, args.seconds, False)
+    print(f"headless: {out['headless_minstr_per_sim_s']:.1f} M instructions per simulated second")
+    if args.record:
+        out["recorded_minstr_per_sim_s"] = per_sim_second(args.start_s, args.seconds, True)
+        out["recording_extra"] = (
+            out["recorded_minstr_per_sim_s"] / out["headless_minstr_per_sim_s"] - 1.0
+        )
+        print(
+            f"recorded: {out['recorded_minstr_per_sim_s']:.1f} M "
+            f"({100 * out['recording_extra']:+.1f} % instructions)"
+        )
+    if args.json is not None:
+        write_text_atomic(args.json, json.dumps(out, indent=1) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
