@@ -508,8 +508,11 @@ COMMIT_COMPARE = tuple(
 # Looking into the turn (the pan leads the V by the turn ahead), on robust_track.
 LEAD_COMPARE = tuple(
     (f"grid_a, `sim3d fly`'s mission; `pan_turn_lead_s = {v}`", WHERE / "track_default_mission",
-     "*", WHERE / "lead_default_mission", f"controller.pan_turn_lead_s={v}")
-    for v in (0.3, 0.6)
+     "*", WHERE / folder, f"controller.pan_turn_lead_s={v}")
+    for v, folder in (
+        (0.2, "lead2_default_mission"), (0.3, "lead_default_mission"),
+        (0.45, "lead2_default_mission"), (0.6, "lead_default_mission"),
+    )
 )  # fmt: skip
 
 
