@@ -168,6 +168,11 @@ def test_the_resolved_flight_names_the_preset_it_flies():
     fig7 = generate_city(load_preset("paper_fig7"))
     assert resolve_flight(Scenario(), grid).controller_preset == "robust_lead"
     assert resolve_flight(Scenario(city="paper_fig7"), fig7).controller_preset == "paper"
+    # A Scenario made directly with a preset name flies that preset, not the default's config
+    # its `controller` field still holds (it once flew robust_track under the name "paper").
+    direct = resolve_flight(Scenario(controller_preset="paper"), grid).controller
+    assert direct.logic_policy == "sum" and direct.depression_deg == 0.0
+    assert not direct.track_sensing and direct.pan_turn_lead_s == 0.0
     robust = override(Scenario(city="paper_fig7"), "controller_preset", "robust", "t")
     assert resolve_flight(robust, fig7).controller_preset == "robust"
     assert resolve_flight(robust, fig7).controller.logic_policy == preset("robust").logic_policy

@@ -115,7 +115,10 @@ def resolve_flight(scenario: Scenario, city: City) -> FlightConfig:
     mission = resolve_mission(scenario.mission, city)
     suggested = city.mission.controller_preset if city.mission else None
     if scenario.controller_preset is not None:
-        preset, controller = scenario.controller_preset, scenario.controller
+        # Built from the name, not read from `scenario.controller`: `Scenario(controller_preset=
+        # "paper")`, made directly rather than through `override`, still holds the default's.
+        preset = scenario.controller_preset
+        controller = controller_of_preset(preset, scenario.controller_overrides, "scenario")
     elif suggested is not None:
         preset = suggested
         controller = controller_of_preset(
