@@ -175,8 +175,7 @@ class ClosedLoop:
         self.steps_per_tick = config.rates.fdm_steps_per_tick
         self.tick_s = self.steps_per_tick * fdm.dt_s
         self.radius_m = config.aircraft.collision_radius_m
-        # The recorder's clearance plot is exact up to this distance (inf beyond it), measured
-        # on every plot_every-th tick (the query's cost grows with the distance).
+        # The recorder's clearance plot: exact to this distance, on every plot_every-th tick.
         self.plot_clearance_m = max(recorder.clearance_range_m, self.radius_m)
         self.plot_every = max(int(recorder.clearance_every_ticks), 1)
 
@@ -263,11 +262,10 @@ class ClosedLoop:
         # clearance metric and the recorder. Its search radius shrinks with the flight's
         # minimum clearance so far (the query's cost grows with it), never below what the
         # recorder plots on the ticks it samples.
-        search_m = min(self._min_clearance_m, _CLEARANCE_SEARCH_M)
         plotted = self._ticks_to_plot == 0
         self._ticks_to_plot = (self._ticks_to_plot - 1) % self.plot_every
-        if plotted:
-            search_m = max(search_m, self.plot_clearance_m)
+        search_m = min(self._min_clearance_m, _CLEARANCE_SEARCH_M)
+        search_m = max(search_m, self.plot_clearance_m) if plotted else search_m
         swept = self.world.sweep_sphere(positions, self.radius_m, search_m)
         clearance, end = swept.clearance_m, n
         if swept.contact is not ObstacleKind.NONE:

@@ -8,17 +8,12 @@ process is `web_viewer`'s, the airframe mesh `airframe`'s, the quaternions `sim3
 Everything timed sits on the `sim_time` timeline (seconds of simulated time, a duration
 timeline); docs/recording.md lists every entity and what it shows.
 
-Speed: the closed loop must not slow down much, so `tick` only appends the numbers to
-buffers; every `flush_every_ticks` ticks the buffers go out as a handful of columnar
-`send_columns` calls, one per entity. Rerun's cost is mostly per chunk, not per row: a
-file-only recording sends a minute of flight at a time (CPU +24 % against +30 % in 2 s blocks,
-five interleaved 90 s flights; docs/recording.md), a live one every 2 s so the viewer keeps
-up. Every tick's scalars (the clearance at 10 Hz: its query is the loop's costliest extra)
-and pose and every pulse's reading and hit point are in the recording; the beams themselves
-are drawn for the last pulse of each tick only (the viewer shows one tick at a time). The
-trail is cut into one entity per second (`world/trail/NNNNN`), each logged once, so the viewer
-shows the path up to the time cursor at linear cost (lagging the aircraft by at most that
-second).
+Speed: `tick` only appends to buffers; every `flush_every_ticks` ticks they go out as one
+columnar `send_columns` per entity (Rerun's cost is per chunk, not per row: a file gets a
+minute a block, a live viewer 2 s). All is recorded but the beams, drawn for each tick's last
+pulse, and the clearance, sampled at 10 Hz (its query is the loop's costliest extra;
+docs/recording.md). The trail is one entity per second (`world/trail/NNNNN`), logged once, so
+the viewer draws the path to the time cursor at linear cost.
 
 Frames (sim3d.frames): the scene is ENU (x east, y north, z up), which is Rerun's
 RIGHT_HAND_Z_UP. The aircraft entity's transform takes *body* coordinates (x forward, y right
@@ -85,9 +80,8 @@ class RerunRecorder:
     file has no footer) is not moved into place: `file_error` holds the OutputError to report
     once the flight's result is out, and the temporary file is removed.
     clearance_range_m: the clearance plot is exact up to this distance (the loop's query
-    costs more the farther it looks); farther is a gap. clearance_every_ticks: the loop
-    measures it on every this many ticks (5: 10 Hz at 50 Hz control, a metre of flight apart),
-    not on every tick, which cost a fifth of the recording's overhead.
+    costs more the farther it looks); farther is a gap. clearance_every_ticks: measured on
+    every this many ticks (5: 10 Hz at 50 Hz control, a metre of flight apart).
     """
 
     def __init__(
@@ -132,9 +126,8 @@ class RerunRecorder:
         self._trail_piece_ticks = trail_piece_ticks
         self._ticks: list[tuple] = []  # one row of TICK_COLUMNS per tick since the last flush
         self._pulses: list[tuple] = []  # per tick: (time_s, range_m, origin_ned, axis_ned)
-        self._mode_changes: list[tuple[float, LogicMode]] = []
+        self._log_lines: list[tuple[float, str, str]] = []  # (time s, text, level) to send
         self._last_mode: LogicMode | None = None
-        self._health_changes: list[tuple[float, str, str]] = []  # (time, text, level)
         self._last_health = (0, 0)
         self._trail_last_enu: np.ndarray | None = None
         self._trail_index = 0
@@ -210,14 +203,14 @@ class RerunRecorder:
         left, right = guidance.left, guidance.right
         self._pulses.append((scan.time_s, scan.range_m, scan.beam_origin_ned_m, scan.beam_axis_ned))
         if guidance.mode != self._last_mode:
-            self._mode_changes.append((state.time_s, guidance.mode))
+            self._log_lines.append((state.time_s, f"mode: {MODE_STYLE[guidance.mode][0]}", "DEBUG"))
             self._last_mode = guidance.mode
         health = (left.status, right.status)
         if health != self._last_health:
             for side, old, new in zip(("left", "right"), self._last_health, health, strict=True):
                 if old != new:
                     text = f"beam {side}: {new.name.lower()} (health monitor)"
-                    self._health_changes.append((state.time_s, text, "WARN" if new else "INFO"))
+                    self._log_lines.append((state.time_s, text, "WARN" if new else "INFO"))
             self._last_health = health
         if len(self._ticks) == self._n_flush:
             self._flush()
@@ -296,26 +289,14 @@ class RerunRecorder:
         for i in range(0, len(rows), self._trail_piece_ticks):
             piece = slice(i, i + self._trail_piece_ticks)
             self._send_trail(pos_enu[piece], mode[piece], rows[piece, COLUMN["t"]][-1])
-        if self._mode_changes:
+        if self._log_lines:  # mode and beam-health changes, in the order they came
+            times_s, texts, levels = zip(*self._log_lines, strict=True)
             rec.send_columns(
                 "log",
-                [rr.TimeColumn(TIMELINE, duration=[t for t, _ in self._mode_changes])],
-                rr.TextLog.columns(
-                    text=[f"mode: {MODE_STYLE[mode][0]}" for _, mode in self._mode_changes],
-                    level=["DEBUG"] * len(self._mode_changes),
-                ),
+                [rr.TimeColumn(TIMELINE, duration=times_s)],
+                rr.TextLog.columns(text=texts, level=levels),
             )
-            self._mode_changes.clear()
-        if self._health_changes:
-            rec.send_columns(
-                "log",
-                [rr.TimeColumn(TIMELINE, duration=[t for t, _, _ in self._health_changes])],
-                rr.TextLog.columns(
-                    text=[text for _, text, _ in self._health_changes],
-                    level=[level for _, _, level in self._health_changes],
-                ),
-            )
-            self._health_changes.clear()
+            self._log_lines.clear()
         self._last_time_s = float(rows[-1, COLUMN["t"]])
         self._ticks.clear()
         self._pulses.clear()
