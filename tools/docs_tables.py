@@ -507,12 +507,16 @@ COMMIT_COMPARE = tuple(
 
 # Looking into the turn (the pan leads the V by the turn ahead), on robust_track.
 LEAD_COMPARE = tuple(
-    (f"grid_a, `sim3d fly`'s mission; `pan_turn_lead_s = {v}`", WHERE / "track_default_mission",
-     "*", WHERE / folder, f"controller.pan_turn_lead_s={v}")
-    for v, folder in (
-        (0.2, "lead2_default_mission"), (0.3, "lead_default_mission"),
-        (0.45, "lead2_default_mission"), (0.6, "lead_default_mission"),
+    (f"{where}; `pan_turn_lead_s = {v}`", WHERE / base, "*", WHERE / folder,
+     "*" if folder == "lead_irregular" else f"controller.pan_turn_lead_s={v}")
+    for where, base, values in (
+        ("grid_a, `sim3d fly`'s mission", "track_default_mission", (
+            (0.2, "lead2_default_mission"), (0.3, "lead_default_mission"),
+            (0.45, "lead2_default_mission"), (0.6, "lead_default_mission"))),
+        ("irregular, calm, 600 m", "track_irregular", (
+            (0.2, "lead2_irregular"), (0.3, "lead_irregular"), (0.45, "lead2_irregular"))),
     )
+    for v, folder in values
 )  # fmt: skip
 
 
