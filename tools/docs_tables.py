@@ -368,7 +368,7 @@ DEFAULT_LAW = {
     "wind_7": ("lead_wind_7", "*"),
     "irregular": ("lead_irregular", "*"),
     "dense": ("lead_dense", "*"),
-    "narrow": ("lead_narrow", "*"),
+    "narrow": ("lead_narrow500", "*"),  # its first 60 runs are lead_narrow's, bit for bit
     "old_town": ("lead_old_town", "*"),
 }
 
@@ -610,7 +610,7 @@ TARGETS = (
     ("grid_a, 7 m/s steady wind, 4 directions x random headings", 90.0, "wind_7"),
     ("irregular", 95.0, "irregular"),
     ("dense", 95.0, "dense"),
-    ("narrow (25-30 m streets, 20-40 m blocks; N = 60)", 95.0, "narrow"),
+    ("narrow (25-30 m streets, 20-40 m blocks; N = 500)", 95.0, "narrow"),
     ("old town (18-22 m crooked streets, low houses; N = 60)", 95.0, "old_town"),
 )  # fmt: skip
 
