@@ -369,7 +369,7 @@ DEFAULT_LAW = {
     "irregular": ("lead_irregular", "*"),
     "dense": ("lead_dense", "*"),
     "narrow": ("lead_narrow500", "*"),  # its first 60 runs are lead_narrow's, bit for bit
-    "old_town": ("lead_old_town", "*"),
+    "old_town": ("lead_old_town500", "*"),  # the same: its first 60 are lead_old_town's
 }
 
 
@@ -611,7 +611,7 @@ TARGETS = (
     ("irregular", 95.0, "irregular"),
     ("dense", 95.0, "dense"),
     ("narrow (25-30 m streets, 20-40 m blocks; N = 500)", 95.0, "narrow"),
-    ("old town (18-22 m crooked streets, low houses; N = 60)", 95.0, "old_town"),
+    ("old town (18-22 m crooked streets, low houses; N = 500)", 95.0, "old_town"),
 )  # fmt: skip
 
 
