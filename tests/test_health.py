@@ -152,9 +152,9 @@ def test_a_fault_in_flight_is_reported_and_the_flight_goes_on():
         st.time_s for st, o in zip(rec.states, rec.outputs, strict=True) if o.right.status is STUCK
     ]
     assert flagged and 2.0 < flagged[0] < 2.0 + 0.6
-    # The flight goes on, one-eyed: a stuck right beam's readings are withheld, and the README
-    # mission's first right-hand wall ends it (robust_lead at 7.0 s, robust_track at 8.7 s) or
-    # the time limit does; never the fault itself.
+    # The flight goes on, one-eyed: a stuck right beam's readings are withheld, and on the
+    # README mission a collision ends it (robust_lead at 7.0 s, robust_track at 8.7 s) or the
+    # time limit does; never the fault itself.
     assert flight.result.outcome.value in ("timeout", "collision")
     assert flight.result.metrics.time_s > flagged[0] + 3.0
     assert all(o.left.status is OK for o in rec.outputs)
