@@ -375,8 +375,9 @@ DEFAULT_LAW = {
 
 def _default_law_rows(name: str) -> list:
     folder, setting = DEFAULT_LAW[name]
-    rows = read_results(DATA / "where_users_fly" / folder / "results.csv")
-    return [r for r in rows if setting == "*" or r.setting == setting]
+    if setting == "*":
+        return read_results(WHERE / folder / "results.csv")
+    return _rows_by_setting(WHERE / folder)[setting]
 
 
 WHERE = DATA / "where_users_fly"  # issue 18's baseline: the default law outside that distribution
