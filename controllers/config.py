@@ -161,6 +161,10 @@ class GuidanceConfig:
     # path closes at about the airspeed, a street's two side walls hardly at all while the
     # aircraft weaves between them (there, the sum centres). 0 = any closing.
     commit_closing_mps: float = 0.0
+    # One side's PID alone acts and the waypoint autopilot asks for a harder turn the same
+    # way, away from that obstacle: command the autopilot's roll (controllers/logic.py).
+    # False = the paper (the PID's output).
+    follow_agreeing_autopilot: bool = False
     # After an avoidance ends, fly wings level this long before the autopilot may turn back
     # toward the waypoint (s); and limit how fast the autopilot's roll may change (rad/s).
     return_delay_s: float = 0.0
@@ -266,6 +270,7 @@ class GuidanceConfig:
             "track_navigation",
             "track_sensing",
             "track_navigation_shaped",
+            "follow_agreeing_autopilot",
         ):
             v = getattr(self, name)
             require(name, v, isinstance(v, bool), "true or false")

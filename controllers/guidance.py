@@ -20,7 +20,7 @@ from .conditioning import LEFT, RIGHT, BeamConditioner
 from .config import GuidanceConfig
 from .filters import RangeFilter, RawRange
 from .health import BeamHealthMonitor, BeamStatus
-from .logic import LogicController, LogicMode
+from .logic import LogicController, LogicMode, follow_agreeing_autopilot
 from .pid import PID
 from .waypoint import HeadingAutopilot, WaypointList
 
@@ -261,6 +261,8 @@ class GuidanceLaw:
             right.approach_rate_mps,
             phi_ap,
         )
+        if cfg.follow_agreeing_autopilot:
+            cmd = follow_agreeing_autopilot(cmd, left.pid_output_rad, right.pid_output_rad, phi_ap)
         return GuidanceOutput(
             cmd, mode, phi_ap, self.waypoints.index, self.waypoints.done, left, right, pan_cmd
         )

@@ -77,6 +77,20 @@ def logic_command(
     return min(max(cmd, -bank_limit_rad), bank_limit_rad), mode
 
 
+def follow_agreeing_autopilot(
+    cmd_rad: float, u_left_rad: float, u_right_rad: float, phi_ap_rad: float
+) -> float:
+    """The variant `follow_agreeing_autopilot` (docs/variants.md) on a limited command: when one
+    side's PID alone acts and the autopilot asks for a harder turn the same way, away from that
+    obstacle, the autopilot's roll (itself within the bank limit); else `cmd_rad`. In a street
+    narrower than 2 x D_safe a wall is always seen, so the autopilot alone never gets to turn
+    into a side street toward the goal; this turn only leaves the one obstacle seen faster."""
+    one_side = (u_left_rad == 0.0) != (u_right_rad == 0.0)
+    if one_side and cmd_rad * phi_ap_rad > 0.0 and abs(phi_ap_rad) > abs(cmd_rad):
+        return phi_ap_rad
+    return cmd_rad
+
+
 class LogicController:
     """The logic controller with its one piece of memory: the "commit" policy's turn direction.
 

@@ -122,3 +122,17 @@ def test_commit_closing_threshold_commits_on_a_wall_ahead_not_on_a_slow_squeeze(
     assert mode is M.BOTH_SUM and cmd == pytest.approx(0.05)
     assert slow.command(0.2, -0.15, 20.0, 25.0, -8.0, -8.0, AP)[1] is M.COMMIT_RIGHT
     assert _commit().command(0.2, -0.15, 20.0, 25.0, -1.0, -1.0, AP)[1] is M.COMMIT_RIGHT
+
+
+def test_follow_agreeing_autopilot_turns_as_hard_as_the_autopilot_asks_away_from_the_wall():
+    """The left wall alone asks for 0.1 rad right, the goal lies 0.5 rad right (a side street
+    toward it): the command is the autopilot's 0.5. The autopilot asking the other way, or
+    for less, or both PIDs acting, or none: the logic's command stands."""
+    from sim3d.controllers.logic import follow_agreeing_autopilot as follow
+
+    assert follow(0.1, 0.1, 0.0, 0.5) == 0.5
+    assert follow(-0.1, 0.0, -0.1, -0.6) == -0.6  # the right wall, the goal to the left
+    assert follow(0.1, 0.1, 0.0, -0.5) == 0.1  # the goal beyond the wall: away from it
+    assert follow(0.3, 0.3, 0.0, 0.2) == 0.3  # the PID turns harder already
+    assert follow(0.1, 0.2, -0.1, 0.5) == 0.1  # both sides act: the logic's choice
+    assert follow(0.2, 0.0, 0.0, 0.2) == 0.2  # neither: the autopilot's own command
