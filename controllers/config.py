@@ -199,6 +199,11 @@ class GuidanceConfig:
     # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
     d_safe_turn_radii: float = 0.0
+    # D_safe follows the street (controllers/street.py): this fraction of the side walls'
+    # range while both beams see walls sliding past, never below d_safe_street_floor_m nor
+    # above D_safe (the paper's 50 m is 0.86 of a 40 m street's). 0 = fixed D_safe (the paper).
+    d_safe_street_fraction: float = 0.0
+    d_safe_street_floor_m: float = 25.0
     acceptance_radius_m: float = 20.0  # a waypoint this near (horizontally) is reached
     airspeed_cmd_mps: float = 10.0  # for the autopilot's airspeed hold; paper V = 10 m/s
     # The beam health monitor (controllers/health.py): reports dead and stuck beams, and a
@@ -231,7 +236,12 @@ class GuidanceConfig:
             finite(self.depression_deg) and -45.0 < self.depression_deg < 45.0,
             "a number in (-45, 45) degrees",
         )
-        for name in ("d_safe_m", "acceptance_radius_m", "airspeed_cmd_mps"):
+        for name in (
+            "d_safe_m",
+            "d_safe_street_floor_m",
+            "acceptance_radius_m",
+            "airspeed_cmd_mps",
+        ):
             v = getattr(self, name)
             require(name, v, finite(v) and v > 0.0, "a finite number > 0")
         for name in (
@@ -242,6 +252,7 @@ class GuidanceConfig:
             "commit_closing_mps",
             "return_delay_s",
             "d_safe_turn_radii",
+            "d_safe_street_fraction",
             "closing_only_m",
             "pan_deadband_deg",
             "pan_turn_lead_s",

@@ -22,6 +22,7 @@ from .filters import RangeFilter, RawRange
 from .health import BeamHealthMonitor, BeamStatus
 from .logic import LogicController, LogicMode, follow_agreeing_autopilot
 from .pid import PID
+from .street import StreetSafeDistance
 from .waypoint import HeadingAutopilot, WaypointList
 
 # Below this ground speed the course is undefined: track navigation falls back on the heading.
@@ -64,6 +65,7 @@ class GuidanceOutput:
     left: BeamSignals
     right: BeamSignals
     pan_cmd_rad: float = 0.0  # the rangefinders' pan mount command (track_sensing); 0 = fixed
+    d_safe_m: float = math.nan  # D_safe this tick's errors used (m)
 
 
 class GuidanceLaw:
@@ -111,6 +113,12 @@ class GuidanceLaw:
             cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m, cfg.commit_closing_mps
         )
         self.health = BeamHealthMonitor(cfg.health)
+        self._street = None
+        if cfg.d_safe_street_fraction > 0.0:
+            self._street = StreetSafeDistance(
+                cfg.effective_d_safe_m, cfg.d_safe_street_fraction,
+                min(cfg.d_safe_street_floor_m, cfg.effective_d_safe_m), alpha,
+            )  # fmt: skip
         self.reset()
 
     def reset(self) -> None:
@@ -119,6 +127,10 @@ class GuidanceLaw:
         self.autopilot.reset()
         for part in (*self._filters, *self._conditioners, *self._pids, self.logic, self.health):
             part.reset()
+        if self._street is not None:
+            self._street.reset()
+            for cond in self._conditioners:
+                cond.d_safe_m = self._street.value_m
         self._clock_s: float | None = None
         self._since_avoidance_s = math.inf  # time since an avoidance PID last acted
         self._phi_ap_prev = 0.0
@@ -251,6 +263,19 @@ class GuidanceLaw:
                 )
             )
         left, right = beams
+        d_safe_m = self._conditioners[0].d_safe_m
+        if self._street is not None:  # next tick's D_safe, from this tick's walls
+            street_m = self._street.update(
+                self._clock_s or 0.0,
+                tuple(
+                    (b.x_level_m, b.y_level_m) if b.obstacle_m < math.inf else (math.inf,) * 2
+                    for b in (left, right)
+                ),
+                north, east, heading_rad, heading_rad if course_rad is None else course_rad,
+                dt_s,
+            )  # fmt: skip
+            for cond in self._conditioners:
+                cond.d_safe_m = street_m
         phi_ap = self._govern_return(phi_ap, left, right, dt_s)
         cmd, mode = self.logic.command(
             left.pid_output_rad,
@@ -264,8 +289,9 @@ class GuidanceLaw:
         if cfg.follow_agreeing_autopilot:
             cmd = follow_agreeing_autopilot(cmd, left.pid_output_rad, right.pid_output_rad, phi_ap)
         return GuidanceOutput(
-            cmd, mode, phi_ap, self.waypoints.index, self.waypoints.done, left, right, pan_cmd
-        )
+            cmd, mode, phi_ap, self.waypoints.index, self.waypoints.done, left, right, pan_cmd,
+            d_safe_m,
+        )  # fmt: skip
 
 
 def _course(velocity_ned_mps: np.ndarray | Sequence[float] | None) -> float | None:

@@ -1,0 +1,119 @@
+"""D_safe that follows the street (a variant, docs/variants.md "A D_safe that follows the street").
+
+The paper's D_safe is one distance for every street. Flying down the centre of a street of
+width W, each beam (alpha / 2 off the nose) meets its side wall at the horizontal range
+W / (2 sin(alpha / 2)): 58 m in grid_a's 40 m streets, 39 m in a 27 m street. A D_safe near
+or above that range keeps a wall inside it nearly all the time, and the aircraft avoids,
+weaves and wanders instead of flying the street; one well below it in every street reacts too
+late in the wide ones (both measured, docs/variants.md). The paper's 50 m is 0.86 of grid_a's
+side-wall range: this keeps D_safe at that fraction of the street the aircraft flies in.
+
+The street's width comes from the walls themselves. Each beam's recent hit points, placed on
+the ground (north, east) from the aircraft's position and heading, trace the surface the beam
+slides along; a straight trace within `SIDE_WALL_MAX_DEG` of the ground track is a side wall,
+and its perpendicular distance from the aircraft is that side's half of the street. The sum of
+the two sides is the width wherever in the street the aircraft is and whichever way its nose
+swings (a beam's range is not: it changes with every degree of yaw). A trace across the track
+(a wall ahead) says nothing about the width and is not used.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+
+# A beam's trace: its hits over this long (s), at least this many, spanning at least this far
+# (m) and within this RMS of a straight line (m), is a wall; a wall within this angle of the
+# ground track (deg) is a side wall.
+TRACE_S = 0.6
+TRACE_MIN_HITS = 10
+TRACE_MIN_SPAN_M = 4.0
+TRACE_MAX_RMS_M = 0.5
+SIDE_WALL_MAX_DEG = 20.0
+# A side's distance stays known this long after its last side-wall trace (s): across a
+# junction of a narrow grid (2-3 s at 10 m/s) the street is still the street.
+SIDE_HOLD_S = 3.0
+# D_safe follows the width's target through a low-pass of FOLLOW_TAU_S, and relaxes back to
+# the configured D_safe through RELAX_TAU_S while the width is unknown (open ground).
+FOLLOW_TAU_S = 0.5
+RELAX_TAU_S = 5.0
+
+
+def wall_trace(points_ne_m: list[tuple[float, float]]) -> tuple[float, float, float] | None:
+    """A straight trace through `points_ne_m`: (direction rad from north, mean north, mean
+    east) of the principal axis, or None if too few, too short or not straight."""
+    n = len(points_ne_m)
+    if n < TRACE_MIN_HITS:
+        return None
+    mn = sum(p[0] for p in points_ne_m) / n
+    me = sum(p[1] for p in points_ne_m) / n
+    snn = sum((p[0] - mn) ** 2 for p in points_ne_m) / n
+    see = sum((p[1] - me) ** 2 for p in points_ne_m) / n
+    sne = sum((p[0] - mn) * (p[1] - me) for p in points_ne_m) / n
+    # Eigenvalues of the 2x2 covariance: the spread along and across the principal axis.
+    half_trace, det = 0.5 * (snn + see), snn * see - sne * sne
+    root = math.sqrt(max(half_trace * half_trace - det, 0.0))
+    along, across = half_trace + root, max(half_trace - root, 0.0)
+    if math.sqrt(12.0 * along) < TRACE_MIN_SPAN_M or math.sqrt(across) > TRACE_MAX_RMS_M:
+        return None  # sqrt(12 var) is the length of evenly spread points
+    return 0.5 * math.atan2(2.0 * sne, snn - see), mn, me
+
+
+class StreetSafeDistance:
+    """D_safe = `fraction` x W / (2 sin(alpha / 2)), W the street's width from the two side
+    walls' traces, within [`floor_m`, `d_safe_m`]; the configured D_safe when W is unknown."""
+
+    def __init__(self, d_safe_m: float, fraction: float, floor_m: float, alpha_rad: float):
+        if not 0.0 < floor_m <= d_safe_m:
+            raise ValueError(
+                f"d_safe_street_floor_m = {floor_m!r}: expected in (0, d_safe_m = {d_safe_m!r}]"
+            )
+        self.d_safe_m, self.fraction, self.floor_m = d_safe_m, fraction, floor_m
+        self._range_per_width = 1.0 / (2.0 * math.sin(0.5 * alpha_rad))
+        self.reset()
+
+    def reset(self) -> None:
+        self.value_m = self.d_safe_m
+        self.width_m = math.inf  # the last street width seen (inf: unknown)
+        self._traces = (deque(), deque())  # per beam [left, right]: (time s, north m, east m)
+        self._side_m = [math.inf, math.inf]  # each side wall's distance from the aircraft
+        self._side_t = [-math.inf, -math.inf]
+
+    def update(
+        self,
+        time_s: float,
+        hits_level_m: tuple[tuple[float, float], tuple[float, float]],
+        north_m: float,
+        east_m: float,
+        heading_rad: float,
+        track_rad: float,
+        dt_s: float,
+    ) -> float:
+        """D_safe for the next tick. `hits_level_m` is each beam's obstacle hit (x, y) in the
+        level frame (x along the heading, y right; inf when none or the ground)."""
+        c, s = math.cos(heading_rad), math.sin(heading_rad)
+        for side, ((x, y), trace) in enumerate(zip(hits_level_m, self._traces, strict=True)):
+            if x < math.inf and y < math.inf:
+                trace.append((time_s, north_m + x * c - y * s, east_m + x * s + y * c))
+            while trace and trace[0][0] < time_s - TRACE_S:
+                trace.popleft()
+            wall = wall_trace([(n, e) for _, n, e in trace])
+            if wall is None:
+                continue
+            direction, wn, we = wall
+            off_track = math.remainder(direction - track_rad, math.pi)  # a line has no sense
+            if abs(off_track) <= math.radians(SIDE_WALL_MAX_DEG):
+                # Perpendicular distance from the aircraft to the wall's line.
+                self._side_m[side] = abs(
+                    (north_m - wn) * math.sin(direction) - (east_m - we) * math.cos(direction)
+                )
+                self._side_t[side] = time_s
+        known = all(time_s - t <= SIDE_HOLD_S for t in self._side_t)
+        if known:
+            self.width_m = self._side_m[0] + self._side_m[1]
+            target = self.fraction * self.width_m * self._range_per_width
+            target, tau = min(max(target, self.floor_m), self.d_safe_m), FOLLOW_TAU_S
+        else:
+            target, tau = self.d_safe_m, RELAX_TAU_S
+        self.value_m += (target - self.value_m) * min(dt_s / tau, 1.0)
+        return self.value_m
