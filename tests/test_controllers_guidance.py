@@ -280,3 +280,28 @@ def test_closing_only_ignores_a_street_side_that_does_not_close(closing_only_m):
     assert closing.left.obstacle_m < 50.0 and closing.mode == LogicMode.LEFT
     near = run(GuidanceLaw(cfg, FAR_WP), 30.0, math.nan)
     assert near.left.error_m == pytest.approx(-20.0) and near.mode == LogicMode.LEFT
+
+
+def test_d_safe_follows_a_narrow_street_so_its_side_walls_are_not_obstacles_on_the_centre():
+    """Flying north down the centre of a 27 m street, each level beam meets its wall at
+    13.5 / sin 20 deg = 39.5 m: inside the paper's 50 m, so both PIDs act all the way; with
+    d_safe_street_fraction 0.86 D_safe comes down to 0.86 x 39.5 = 33.9 m, and the walls give
+    no error."""
+
+    def fly_street(cfg):
+        law, wall_m = GuidanceLaw(cfg, FAR_WP), 13.5 / math.sin(math.radians(20.0))
+        rng = np.random.default_rng(0)  # the device's 0.1 m noise (a constant reads as stuck)
+        for i in range(150):
+            times = (i * K + np.arange(K)) * DT_PULSE
+            position = np.array([10.0 * i * DT, 0.0, -30.0])
+            ranges = wall_m + rng.normal(0.0, 0.1, (K, 2))
+            out = law.step(times, ranges, 0.0, 0.0, position, 0.0, 30.0, DT)
+        return out
+
+    street = fly_street(dataclasses.replace(PAPER, d_safe_street_fraction=0.86))
+    assert street.d_safe_m == pytest.approx(0.86 * 39.47, abs=0.2)
+    assert street.left.error_m == 0.0 and street.right.error_m == 0.0
+    fixed = fly_street(PAPER)
+    assert fixed.d_safe_m == 50.0
+    assert fixed.left.error_m == pytest.approx(39.47 - 50.0, abs=0.5)
+    assert fixed.right.error_m == pytest.approx(39.47 - 50.0, abs=0.5)
