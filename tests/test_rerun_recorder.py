@@ -190,6 +190,19 @@ def test_recording_values_match_the_flight(recorded):
     )  # stored as float32
 
 
+def test_the_horizontal_distance_plot_carries_the_d_safe_the_beams_were_held_to(recorded):
+    """Per tick: left, right, D_safe; the default law's D_safe is the fixed 50 m."""
+    from rerun.chunk import RrdReader
+
+    path, _flight = recorded
+    rows = []
+    for chunk in RrdReader(path).stream():
+        if chunk.entity_path == "/plots/horizontal_distance_m" and not chunk.is_static:
+            rows += chunk.to_record_batch().column("Scalars:scalars").to_pylist()
+    assert len(rows) == TICKS and all(len(r) == 3 for r in rows)
+    assert {r[2] for r in rows} == {50.0}
+
+
 def test_recording_holds_the_blueprint_and_the_outcome(recorded):
     from rerun.chunk import RrdReader
 

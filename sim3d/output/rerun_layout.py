@@ -47,6 +47,7 @@ TICK_COLUMNS = (
     "health_l",
     "health_r",
     "pan_cmd",
+    "d_safe",
 )
 COLUMN = {name: i for i, name in enumerate(TICK_COLUMNS)}
 _DEG = 180.0 / math.pi
@@ -65,11 +66,12 @@ SERIES = (
     _series(
         "plots/range/filtered", ("filt_l", "filt_r"), ["left", "right"], [_LEFT_RGB, _RIGHT_RGB]
     ),
+    # Beside the beams' distances, the D_safe they are held to (fixed, or following the street).
     _series(
         "plots/horizontal_distance_m",
-        ("horiz_l", "horiz_r"),
-        ["left", "right"],
-        [_LEFT_RGB, _RIGHT_RGB],
+        ("horiz_l", "horiz_r", "d_safe"),
+        ["left", "right", "D_safe"],
+        [_LEFT_RGB, _RIGHT_RGB, (150, 150, 150)],
     ),
     _series(
         "plots/pid/input_m", ("pid_in_l", "pid_in_r"), ["left", "right"], [_LEFT_RGB, _RIGHT_RGB]
@@ -119,7 +121,7 @@ def tick_row(
         state.height_agl_m, clearance_m, int(guidance.mode), left.filtered_range_m,
         right.filtered_range_m, left.horizontal_m, right.horizontal_m, left.pid_input_m,
         right.pid_input_m, left.pid_output_rad, right.pid_output_rad, int(left.status),
-        int(right.status), guidance.pan_cmd_rad,
+        int(right.status), guidance.pan_cmd_rad, guidance.d_safe_m,
     )  # fmt: skip
 
 
