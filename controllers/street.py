@@ -14,7 +14,8 @@ slides along; a straight trace within `SIDE_WALL_MAX_DEG` of the ground track is
 and its perpendicular distance from the aircraft is that side's half of the street. The sum of
 the two sides is the width wherever in the street the aircraft is and whichever way its nose
 swings (a beam's range is not: it changes with every degree of yaw). A trace across the track
-(a wall ahead) says nothing about the width and is not used.
+(a wall ahead) says nothing about the width and is not used; nor are two traces that are not
+parallel (a street's walls are), which keeps out a wall at a shallow angle ahead.
 """
 
 from __future__ import annotations
@@ -30,13 +31,17 @@ TRACE_MIN_HITS = 10
 TRACE_MIN_SPAN_M = 4.0
 TRACE_MAX_RMS_M = 0.5
 SIDE_WALL_MAX_DEG = 20.0
+# A street's two walls are parallel: the two sides' traces within this angle of each other
+# (deg). A wall at a shallow angle ahead (whose line, extended, passes near the aircraft) is
+# within SIDE_WALL_MAX_DEG of the track but seldom parallel to the wall on the other side.
+PARALLEL_MAX_DEG = 8.0
 # A side's distance stays known this long after its last side-wall trace (s): across a
 # junction of a narrow grid (2-3 s at 10 m/s) the street is still the street.
 SIDE_HOLD_S = 3.0
 # D_safe follows the width's target through a low-pass of FOLLOW_TAU_S, and relaxes back to
 # the configured D_safe through RELAX_TAU_S while the width is unknown (open ground).
 FOLLOW_TAU_S = 0.5
-RELAX_TAU_S = 5.0
+RELAX_TAU_S = 2.0
 
 
 def wall_trace(points_ne_m: list[tuple[float, float]]) -> tuple[float, float, float] | None:
@@ -78,6 +83,7 @@ class StreetSafeDistance:
         self._traces = (deque(), deque())  # per beam [left, right]: (time s, north m, east m)
         self._side_m = [math.inf, math.inf]  # each side wall's distance from the aircraft
         self._side_t = [-math.inf, -math.inf]
+        self._side_dir = [0.0, 0.0]  # each side wall's direction (rad from north, mod pi)
 
     def update(
         self,
@@ -108,7 +114,11 @@ class StreetSafeDistance:
                     (north_m - wn) * math.sin(direction) - (east_m - we) * math.cos(direction)
                 )
                 self._side_t[side] = time_s
+                self._side_dir[side] = direction
+        left_dir, right_dir = self._side_dir
+        parallel = abs(math.remainder(left_dir - right_dir, math.pi))
         known = all(time_s - t <= SIDE_HOLD_S for t in self._side_t)
+        known = known and parallel <= math.radians(PARALLEL_MAX_DEG)
         if known:
             self.width_m = self._side_m[0] + self._side_m[1]
             target = self.fraction * self.width_m * self._range_per_width

@@ -126,3 +126,20 @@ def test_a_long_straight_wall_at_45_degrees_to_the_track_is_not_a_side_wall():
         hits = tuple((n - north, e) for n, e in (left_hit_ne, right_hit_ne))  # heading north
         street.update(t, hits, north, 0.0, 0.0, 0.0, DT)
     assert street.width_m == math.inf and street.value_m == 50.0
+
+
+def test_a_wall_at_a_shallow_angle_ahead_is_not_half_a_street():
+    """The right beam slides along a wall 12 degrees off the track that closes in on it (20 m
+    to the right at the start, its line meets the track 94 m on), the left along a true side
+    wall 14 m away: the two are not parallel, so no width (without the rule: about 30 m, and
+    a D_safe of about 38 m, falling)."""
+    street = StreetSafeDistance(50.0, 0.86, 25.0, ALPHA)
+    slope = math.tan(math.radians(12.0))
+    for i in range(round(3.0 / DT)):
+        t = i * DT
+        north = 10.0 * t
+        ahead = 37.0  # both hits 37 m ahead of the aircraft
+        right_east = 20.0 - slope * (north + ahead)  # a wall converging from the right
+        hits = ((ahead, -14.0), (ahead, right_east))
+        street.update(t, hits, north, 0.0, 0.0, 0.0, DT)
+    assert street.width_m == math.inf and street.value_m == 50.0
