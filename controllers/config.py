@@ -350,6 +350,13 @@ at a 30 degree bank, 14 at the 40 degree limit), so a turn toward the goal sees 
 cuts. Ahead of `robust_track` in each of the eight distributions it was flown in
 (docs/variants.md); the default of `sim3d fly`."""
 
+ROBUST_STREET = replace(ROBUST_LEAD, d_safe_street_fraction=0.86)
+"""`robust_lead` with a D_safe that follows the street (docs/variants.md, "A D_safe that follows
+the street"): 0.86 of the side walls' range on the street's centre line, so the paper's 50 m
+in grid_a's 40 m streets and 34 m in a 27 m street, never below 25 m; the width comes from
+straight, parallel traces of the two beams' hits along the ground track (controllers/street.py).
+Measured on the same missions as `robust_lead` in the eight distributions of issue 18."""
+
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
     "jsbsim_tuned": JSBSIM_TUNED,
@@ -357,6 +364,7 @@ PRESETS: dict[str, GuidanceConfig] = {
     "robust_3d": ROBUST_3D,
     "robust_track": ROBUST_TRACK,
     "robust_lead": ROBUST_LEAD,
+    "robust_street": ROBUST_STREET,
 }
 
 

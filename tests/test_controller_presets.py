@@ -40,6 +40,16 @@ def test_the_default_is_robust_track_with_the_measured_turn_lead():
     assert DEFAULT_CONTROLLER_PRESET == "robust_lead"
 
 
+def test_robust_street_is_robust_lead_with_the_measured_street_d_safe():
+    """docs/variants.md measured `robust_street` as robust_lead + d_safe_street_fraction = 0.86
+    (the rows were flown that way): the preset must be exactly that."""
+    from dataclasses import asdict
+
+    street, lead = asdict(PRESETS["robust_street"]), asdict(PRESETS["robust_lead"])
+    assert {k for k in street if street[k] != lead[k]} == {"d_safe_street_fraction"}
+    assert (street["d_safe_street_fraction"], lead["d_safe_street_fraction"]) == (0.86, 0.0)
+
+
 def test_shipped_files_name_themselves_and_differ_from_their_base():
     for name in file_preset_names():
         config = resolve_controller_preset(name)

@@ -68,6 +68,8 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_track_navigation": (("controller.track_navigation", False),),
     # robust_lead's one, back to robust_track's (docs/variants.md, "Look into the turn")
     "no_turn_lead": (("controller.pan_turn_lead_s", 0.0),),
+    # robust_street's one, back to robust_lead's (docs/variants.md, "A D_safe that follows ...")
+    "no_street_d_safe": (("controller.d_safe_street_fraction", 0.0),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
