@@ -537,6 +537,35 @@ def turn_lead_everywhere() -> str:
     return _paired_table(compare, "`robust_track`", "+ 0.3 s turn lead", pooled="the turn lead")
 
 
+# The narrow streets' pilots on robust_lead (the first 60 missions; the long mission's 200):
+# the autopilot's say, a fixed shorter D_safe, the street's D_safe (its first version, then
+# the one adopted).
+STREET_PILOTS = tuple(
+    (label, WHERE / base, base_setting, WHERE / folder, setting)
+    for label, base, base_setting, folder, setting in (
+        ("narrow; `follow_agreeing_autopilot`", "lead_narrow", "*", "follow_narrow", "*"),
+        ("narrow; `d_safe_m = 35`", "lead_narrow", "*", "d35_narrow",
+         "controller.follow_agreeing_autopilot=False"),
+        ("narrow; `d_safe_m = 35`, `follow_agreeing_autopilot`", "lead_narrow", "*",
+         "d35_narrow", "controller.follow_agreeing_autopilot=True"),
+        ("old_town; `d_safe_m = 35`", "lead_old_town", "*", "d35_old_town", "*"),
+        ("grid_a, `sim3d fly`'s mission; `d_safe_m = 35`", "lead_default_mission",
+         "controller.pan_turn_lead_s=0.3", "d35_default_mission", "*"),
+        ("grid_a, `sim3d fly`'s mission; the street's D_safe, traces not checked parallel",
+         "lead_default_mission", "controller.pan_turn_lead_s=0.3", "street1_default_mission",
+         "*"),
+        ("grid_a, `sim3d fly`'s mission; the street's D_safe (`robust_street`)",
+         "lead_default_mission", "controller.pan_turn_lead_s=0.3", "street_default_mission",
+         "*"),
+    )
+)  # fmt: skip
+
+
+def street_pilots() -> str:
+    """The narrow streets' pilots against `robust_lead`, on the same missions."""
+    return _paired_table(STREET_PILOTS, "`robust_lead`", "the variant")
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -774,6 +803,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "commit_closing"): commit_closing,
     ("docs/variants.md", "turn_lead"): turn_lead,
     ("docs/variants.md", "turn_lead_everywhere"): turn_lead_everywhere,
+    ("docs/variants.md", "street_pilots"): street_pilots,
 }
 
 
