@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Sequence
 
 # A beam's trace: its hits over this long (s), at least this many, spanning at least this far
 # (m) and within this RMS of a straight line (m), is a wall; a wall within this angle of the
@@ -44,17 +45,25 @@ FOLLOW_TAU_S = 0.5
 RELAX_TAU_S = 2.0
 
 
-def wall_trace(points_ne_m: list[tuple[float, float]]) -> tuple[float, float, float] | None:
-    """A straight trace through `points_ne_m`: (direction rad from north, mean north, mean
-    east) of the principal axis, or None if too few, too short or not straight."""
-    n = len(points_ne_m)
+def wall_trace(hits: Sequence[tuple[float, float, float]]) -> tuple[float, float, float] | None:
+    """A straight trace through `hits` ((time s, north m, east m) each): (direction rad from
+    north, mean north, mean east) of the principal axis, or None if too few, too short or not
+    straight."""
+    n = len(hits)
     if n < TRACE_MIN_HITS:
         return None
-    mn = sum(p[0] for p in points_ne_m) / n
-    me = sum(p[1] for p in points_ne_m) / n
-    snn = sum((p[0] - mn) ** 2 for p in points_ne_m) / n
-    see = sum((p[1] - me) ** 2 for p in points_ne_m) / n
-    sne = sum((p[0] - mn) * (p[1] - me) for p in points_ne_m) / n
+    sum_n = sum_e = 0.0
+    for _, p_n, p_e in hits:
+        sum_n += p_n
+        sum_e += p_e
+    mn, me = sum_n / n, sum_e / n
+    snn = see = sne = 0.0
+    for _, p_n, p_e in hits:
+        dn, de = p_n - mn, p_e - me
+        snn += dn**2  # ** as the reference: CPython's pow(x, 2) is not always x * x
+        see += de**2
+        sne += dn * de
+    snn, see, sne = snn / n, see / n, sne / n
     # Eigenvalues of the 2x2 covariance: the spread along and across the principal axis.
     half_trace, det = 0.5 * (snn + see), snn * see - sne * sne
     root = math.sqrt(max(half_trace * half_trace - det, 0.0))
@@ -103,7 +112,7 @@ class StreetSafeDistance:
                 trace.append((time_s, north_m + x * c - y * s, east_m + x * s + y * c))
             while trace and trace[0][0] < time_s - TRACE_S:
                 trace.popleft()
-            wall = wall_trace([(n, e) for _, n, e in trace])
+            wall = wall_trace(trace)
             if wall is None:
                 continue
             direction, wn, we = wall

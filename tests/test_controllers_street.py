@@ -18,14 +18,14 @@ DT = 0.02  # the control tick
 
 
 def test_a_straight_trace_gives_its_direction_and_a_scattered_or_short_one_none():
-    along_east = [(5.0 + 0.01 * (i % 3), 0.3 * i) for i in range(20)]  # 5.7 m east, straight
+    along_east = [(0.0, 5.0 + 0.01 * (i % 3), 0.3 * i) for i in range(20)]  # 5.7 m, straight
     direction, mn, me = wall_trace(along_east)
     assert math.remainder(direction - math.pi / 2, math.pi) == pytest.approx(0.0, abs=0.01)
     assert (mn, me) == pytest.approx((5.01, 2.85), abs=0.01)
-    zigzag = [(5.0 + (2.0 if i % 2 else 0.0), 0.3 * i) for i in range(20)]
+    zigzag = [(0.0, 5.0 + (2.0 if i % 2 else 0.0), 0.3 * i) for i in range(20)]
     assert wall_trace(zigzag) is None  # 1 m RMS off any line: not a wall
     assert wall_trace(along_east[:5]) is None  # too few hits
-    assert wall_trace([(5.0, 0.1 * i) for i in range(20)]) is None  # 1.9 m: too short
+    assert wall_trace([(0.0, 5.0, 0.1 * i) for i in range(20)]) is None  # 1.9 m: too short
 
 
 def _fly_street(
