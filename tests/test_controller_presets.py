@@ -27,9 +27,10 @@ def test_builtin_and_shipped_names_resolve():
     assert resolve_controller_preset("paper") is PRESETS["paper"]
 
 
-def test_the_default_is_robust_track_with_the_measured_turn_lead():
+def test_robust_lead_is_robust_track_with_the_measured_turn_lead():
     """docs/variants.md measured `robust_lead` as robust_track + pan_turn_lead_s = 0.3 (the
-    rows were flown that way): the preset must be exactly that, and the default."""
+    rows were flown that way): the preset must be exactly that; the default is robust_street,
+    robust_lead with the street's D_safe (below)."""
     from dataclasses import asdict
 
     from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET
@@ -37,7 +38,7 @@ def test_the_default_is_robust_track_with_the_measured_turn_lead():
     lead, track = asdict(PRESETS["robust_lead"]), asdict(PRESETS["robust_track"])
     assert {k for k in lead if lead[k] != track[k]} == {"pan_turn_lead_s"}
     assert (lead["pan_turn_lead_s"], track["pan_turn_lead_s"]) == (0.3, 0.0)
-    assert DEFAULT_CONTROLLER_PRESET == "robust_lead"
+    assert DEFAULT_CONTROLLER_PRESET == "robust_street"
 
 
 def test_robust_street_is_robust_lead_with_the_measured_street_d_safe():

@@ -191,7 +191,8 @@ def test_recording_values_match_the_flight(recorded):
 
 
 def test_the_horizontal_distance_plot_carries_the_d_safe_the_beams_were_held_to(recorded):
-    """Per tick: left, right, D_safe; the default law's D_safe is the fixed 50 m."""
+    """Per tick: left, right, D_safe; the default law's D_safe starts at the configured 50 m
+    and follows the street, never below its 25 m floor."""
     from rerun.chunk import RrdReader
 
     path, _flight = recorded
@@ -200,7 +201,7 @@ def test_the_horizontal_distance_plot_carries_the_d_safe_the_beams_were_held_to(
         if chunk.entity_path == "/plots/horizontal_distance_m" and not chunk.is_static:
             rows += chunk.to_record_batch().column("Scalars:scalars").to_pylist()
     assert len(rows) == TICKS and all(len(r) == 3 for r in rows)
-    assert {r[2] for r in rows} == {50.0}
+    assert rows[0][2] == 50.0 and all(25.0 <= r[2] <= 50.0 for r in rows)
 
 
 def test_recording_holds_the_blueprint_and_the_outcome(recorded):
@@ -368,5 +369,5 @@ def test_the_log_has_no_static_row_to_hide_its_timed_rows(tmp_path, city):
     assert log_chunks and not any(c.is_static for c in log_chunks)
     texts = _texts(path)
     first = next(t for t in texts if t.startswith("city "))
-    assert first.startswith("city grid_a") and "controller robust_lead" in first
+    assert first.startswith("city grid_a") and "controller robust_street" in first
     assert any(t.startswith("outcome: timeout") for t in texts)

@@ -203,8 +203,13 @@ def choosing() -> str:
 
 
 GALLERY = (  # (sweep folder under docs/data, setting, label, figure name)
-    ("where_users_fly/lead_calm", "baseline", "`robust_lead` (the default)",
-     "failure_robust_lead"),
+    ("where_users_fly/street_calm", "baseline", "`robust_street` (the default)",
+     "failure_robust_street"),
+    ("where_users_fly/street_default_mission", "baseline",
+     "`robust_street`, `sim3d fly`'s mission", "failure_robust_street_default_mission"),
+    ("where_users_fly/street_narrow", "baseline", "`robust_street`, narrow",
+     "failure_robust_street_narrow"),
+    ("where_users_fly/lead_calm", "baseline", "`robust_lead`", "failure_robust_lead"),
     ("where_users_fly/lead_default_mission", "controller.pan_turn_lead_s=0.3",
      "`robust_lead`, `sim3d fly`'s mission", "failure_robust_lead_default_mission"),
     ("where_users_fly/track_calm", "baseline", "`robust_track`", "failure_robust_track"),
@@ -333,14 +338,14 @@ def d_safe() -> str:
 
 
 def headline() -> str:
-    """The README's headline: the default law (`robust_lead`) and the paper's, each setting
+    """The README's headline: the default law (DEFAULT_PRESET) and the paper's, each setting
     named by its distribution, the calm figure first and the harder ones beside it."""
     paper = _rows_by_setting(VARIANTS / "variants_grid_a_3d")["controller_preset=paper"]
     rows = {name: _default_law_rows(name) for name in DEFAULT_LAW}
     median_s = statistics.median(float(r.time_s) for r in rows["calm"] if r.reached)
     return (
-        "The default law, `robust_lead`, over unseen cities it was not tuned on (root seed 1,\n"
-        '10 m/s, 30 m up; [docs/variants.md](docs/variants.md), "Where users fly"):\n\n'
+        f"The default law, `{DEFAULT_PRESET}`, over unseen cities it was not tuned on (root seed\n"
+        '1, 10 m/s, 30 m up; [docs/variants.md](docs/variants.md), "Where users fly"):\n\n'
         "| distribution | reached [95 % CI] |\n| --- | --- |\n"
         f"| grid_a, calm air, one 600 m leg | {_rate(rows['calm'])} (median flight "
         f"{median_s:.0f} s) |\n"
@@ -359,9 +364,17 @@ def headline() -> str:
     )
 
 
-# The default law's rows (robust_lead: robust_track + pan_turn_lead_s = 0.3, flown so), per
-# distribution: (folder under where_users_fly, setting or "*" for all its rows).
+# The default law's rows (robust_street: robust_lead + d_safe_street_fraction 0.86, flown so),
+# per distribution: (folder under where_users_fly, setting or "*" for all its rows); and those
+# of robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), the default before it.
+DEFAULT_PRESET = "robust_street"
 DEFAULT_LAW = {
+    name: (f"street_{name}", "*")
+    for name in (
+        "calm", "default_mission", "wind_5", "wind_7", "irregular", "dense", "narrow", "old_town"
+    )
+}  # fmt: skip
+DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
     "wind_5": ("lead_wind_5", "*"),
@@ -566,6 +579,20 @@ def street_pilots() -> str:
     return _paired_table(STREET_PILOTS, "`robust_lead`", "the variant")
 
 
+def street_everywhere() -> str:
+    """`robust_street` against `robust_lead` on the very missions of every default-law table
+    (the eight distributions of issue 18), pooled."""
+    compare = [
+        (label, base, setting, WHERE / f"street_{name}", "*")
+        for label, (base, setting), name in zip(
+            (row[0] for row in RAYS_COMPARE),
+            ((WHERE / DEFAULT_LEAD[n][0], DEFAULT_LEAD[n][1]) for n in DEFAULT_LEAD),
+            DEFAULT_LEAD, strict=True,
+        )
+    ]  # fmt: skip
+    return _paired_table(compare, "`robust_lead`", "`robust_street`", pooled="the street's D_safe")
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -671,7 +698,10 @@ def ray_count_track() -> str:
 
 def targets() -> str:
     """Where the default law stands against the issue's targets."""
-    lines = ["| setting | target | `robust_lead` [95 % CI] | met |", "| --- | ---: | --- | --- |"]
+    lines = [
+        f"| setting | target | `{DEFAULT_PRESET}` [95 % CI] | met |",
+        "| --- | ---: | --- | --- |",
+    ]
     folders = []
     for label, target, name in TARGETS:
         reached = [r.reached for r in _default_law_rows(name)]
@@ -804,6 +834,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "turn_lead"): turn_lead,
     ("docs/variants.md", "turn_lead_everywhere"): turn_lead_everywhere,
     ("docs/variants.md", "street_pilots"): street_pilots,
+    ("docs/variants.md", "street_everywhere"): street_everywhere,
 }
 
 
