@@ -63,17 +63,19 @@ def test_the_ground_is_an_infinite_plane_at_zero_height():
 
 def test_a_flight_with_embree_follows_pybullets_path():
     # Not bit for bit: float32 distances move a reading across a 0.2 m quantisation step now
-    # and then, and the closed loop amplifies it (here the first such step comes at 39.9 s).
-    # Until then the paths are one: a ray engine off by 5 cm ends 75 m away.
+    # and then, and the closed loop amplifies it (here the paths first part by 1 mm at 32.1 s
+    # with robust_street, the default; at 39.9 s with robust_lead, whose D_safe is fixed).
+    # Until then the paths are one (within 1 mm): a ray engine off by 5 cm parts from the
+    # first second and is 0.86 m away by 31 s.
     from sim3d.config.scenario import MissionConfig, WorldConfig
     from sim3d.loop import fly
 
-    base = Scenario(mission=MissionConfig(time_limit_s=40.0))
+    base = Scenario(mission=MissionConfig(time_limit_s=31.0))
     pb = fly(base)
     em = fly(Scenario(mission=base.mission, world=WorldConfig(ray_engine="embree")))
     assert pb.result.outcome == em.result.outcome
     gap_m = np.linalg.norm(pb.pos_ned_m[-1] - em.pos_ned_m[-1])
-    assert gap_m < 1.0, f"embree's flight ended {gap_m:.2f} m from pybullet's"
+    assert gap_m < 0.05, f"embree's flight ended {gap_m:.3f} m from pybullet's"
 
 
 def test_without_embreex_the_fix_is_named(monkeypatch):

@@ -30,7 +30,15 @@ def _start(args: list[str], cwd: Path) -> subprocess.Popen:
         text=True,
         env=env,
         start_new_session=True,  # its own process group, so the test can Ctrl-C all of it
+        # Ctrl-C reaches a foreground program, whose SIGINT is never ignored; but a shell
+        # starts a background job (a CI script's `&`) with SIGINT ignored, and a child
+        # inherits that. Give the program the disposition it has at a terminal.
+        preexec_fn=_default_sigint,
     )
+
+
+def _default_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
 
 
 def _wait_for(condition, proc: subprocess.Popen, what: str) -> None:
