@@ -200,10 +200,15 @@ class GuidanceConfig:
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
     d_safe_turn_radii: float = 0.0
     # D_safe follows the street (controllers/street.py): this fraction of the side walls'
-    # range while both beams see walls sliding past, never below d_safe_street_floor_m nor
-    # above D_safe (the paper's 50 m is 0.86 of a 40 m street's). 0 = fixed D_safe (the paper).
+    # range on the street's centre line, the width from straight, parallel traces of both
+    # beams' hits, never below d_safe_street_floor_m nor above D_safe (the paper's 50 m is 0.86
+    # of a 40 m street's). 0 = fixed D_safe (the paper).
     d_safe_street_fraction: float = 0.0
     d_safe_street_floor_m: float = 25.0
+    # The width is unknown while either side's share of it is under this (m): a wall closing
+    # in at a shallow angle ahead, whose line runs through the aircraft, is no street side.
+    # 0 = any share (robust_street as measured).
+    d_safe_street_min_side_m: float = 0.0
     acceptance_radius_m: float = 20.0  # a waypoint this near (horizontally) is reached
     airspeed_cmd_mps: float = 10.0  # for the autopilot's airspeed hold; paper V = 10 m/s
     # The beam health monitor (controllers/health.py): reports dead and stuck beams, and a
@@ -253,6 +258,7 @@ class GuidanceConfig:
             "return_delay_s",
             "d_safe_turn_radii",
             "d_safe_street_fraction",
+            "d_safe_street_min_side_m",
             "closing_only_m",
             "pan_deadband_deg",
             "pan_turn_lead_s",

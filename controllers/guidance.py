@@ -118,6 +118,7 @@ class GuidanceLaw:
             self._street = StreetSafeDistance(
                 cfg.effective_d_safe_m, cfg.d_safe_street_fraction,
                 min(cfg.d_safe_street_floor_m, cfg.effective_d_safe_m), alpha,
+                cfg.d_safe_street_min_side_m,
             )  # fmt: skip
         self.reset()
 

@@ -77,12 +77,20 @@ class StreetSafeDistance:
     """D_safe = `fraction` x W / (2 sin(alpha / 2)), W the street's width from the two side
     walls' traces, within [`floor_m`, `d_safe_m`]; the configured D_safe when W is unknown."""
 
-    def __init__(self, d_safe_m: float, fraction: float, floor_m: float, alpha_rad: float):
+    def __init__(
+        self,
+        d_safe_m: float,
+        fraction: float,
+        floor_m: float,
+        alpha_rad: float,
+        min_side_m: float = 0.0,
+    ):
         if not 0.0 < floor_m <= d_safe_m:
             raise ValueError(
                 f"d_safe_street_floor_m = {floor_m!r}: expected in (0, d_safe_m = {d_safe_m!r}]"
             )
         self.d_safe_m, self.fraction, self.floor_m = d_safe_m, fraction, floor_m
+        self.min_side_m = min_side_m  # a side's share below this: no street (0 = any)
         self._range_per_width = 1.0 / (2.0 * math.sin(0.5 * alpha_rad))
         self.reset()
 
@@ -128,6 +136,8 @@ class StreetSafeDistance:
         parallel = abs(math.remainder(left_dir - right_dir, math.pi))
         known = all(time_s - t <= SIDE_HOLD_S for t in self._side_t)
         known = known and parallel <= math.radians(PARALLEL_MAX_DEG)
+        if self.min_side_m > 0.0:
+            known = known and min(self._side_m) >= self.min_side_m
         if known:
             self.width_m = self._side_m[0] + self._side_m[1]
             target = self.fraction * self.width_m * self._range_per_width

@@ -143,3 +143,13 @@ def test_a_wall_at_a_shallow_angle_ahead_is_not_half_a_street():
         hits = ((ahead, -14.0), (ahead, right_east))
         street.update(t, hits, north, 0.0, 0.0, 0.0, DT)
     assert street.width_m == math.inf and street.value_m == 50.0
+
+
+def test_a_minimum_share_keeps_out_a_side_the_aircraft_almost_touches():
+    """Walls 2 m to the left and 13.5 m to the right, parallel: a 15.5 m street and D_safe at
+    the floor; with min_side_m = 4 no side nearer than 4 m makes a street, and D_safe stays."""
+    plain = StreetSafeDistance(50.0, 0.86, 25.0, ALPHA)
+    assert _fly_street(plain, -2.0, 13.5, seconds=5.0) == pytest.approx(25.0, abs=0.01)
+    guarded = StreetSafeDistance(50.0, 0.86, 25.0, ALPHA, min_side_m=4.0)
+    assert _fly_street(guarded, -2.0, 13.5, seconds=5.0) == 50.0
+    assert _fly_street(StreetSafeDistance(50.0, 0.86, 25.0, ALPHA, 4.0), -13.5, 13.5, 5.0) < 35.0
