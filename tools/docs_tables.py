@@ -593,6 +593,25 @@ def street_everywhere() -> str:
     return _paired_table(compare, "`robust_lead`", "`robust_street`", pooled="the street's D_safe")
 
 
+# d_safe_street_min_side_m = 4 on robust_street: a random sample (the first missions of three
+# of its distributions), after the pilot on chosen losses.
+MIN_SIDE_COMPARE = (
+    ("grid_a, calm, one 600 m leg (its first 200)", WHERE / "street_calm", "*",
+     WHERE / "side4_calm", "*", "first"),
+    ("grid_a, 600 m, steady 7 m/s wind", WHERE / "street_wind_7", "*", WHERE / "side4_wind_7",
+     "*"),
+    ("narrow, calm, 600 m (its first 200)", WHERE / "street_narrow", "*", WHERE / "side4_narrow",
+     "*", "first"),
+)  # fmt: skip
+
+
+def street_min_side() -> str:
+    """`d_safe_street_min_side_m = 4` on top of `robust_street`, on the same missions."""
+    return _paired_table(
+        MIN_SIDE_COMPARE, "`robust_street`", "+ `d_safe_street_min_side_m = 4`", pooled="it"
+    )
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -626,9 +645,11 @@ def _paired_table(compare, base_name: str, new_name: str, pooled: str = "") -> s
     ]
     folders = []
     totals = [0, 0, 0]  # missions, gained, lost
-    for label, base_folder, base_setting, new_folder, new_setting in compare:
+    for label, base_folder, base_setting, new_folder, new_setting, *first in compare:
         base = _paired_outcomes(base_folder, base_setting)
         new = _paired_outcomes(new_folder, new_setting)
+        if first:  # the new side flew the base's first missions only: pair those
+            base = {k: v for k, v in base.items() if k in new}
         if base.keys() != new.keys() or any(base[k][0] != new[k][0] for k in base):
             raise SystemExit(f"{new_folder}: its missions are not those of {base_folder}")
         folders += [base_folder, new_folder]
@@ -835,6 +856,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "turn_lead_everywhere"): turn_lead_everywhere,
     ("docs/variants.md", "street_pilots"): street_pilots,
     ("docs/variants.md", "street_everywhere"): street_everywhere,
+    ("docs/variants.md", "street_min_side"): street_min_side,
 }
 
 
