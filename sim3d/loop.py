@@ -21,6 +21,7 @@ from collections.abc import Callable, Iterator
 
 import numpy as np
 
+from sim3d import kernels
 from sim3d.cities.generate import generate_city
 from sim3d.cities.model import City, ObstacleKind
 from sim3d.cities.registry import resolve_city_spec
@@ -231,14 +232,15 @@ class ClosedLoop:
             samples.append(fdm.sample())
         self._sample = samples[-1]
         self.state = state = fdm.state_of(self._sample)
-        times, positions, attitudes = _poses(samples)
+        poses = _poses(samples)
+        positions = poses[:, 1:4]
         if not _plausible(state):
             self.outcome, self.ended = Outcome.DIVERGED, True
             return None
         # 2. Sensors: every pulse since the last tick, in one batch of rays, posed with the
         # pan mount's angle at each pulse.
         self.mount.advance(state.time_s)
-        scan = self._scan(times, positions, attitudes)
+        scan = self._scan(poses)
         roll_rad, pitch_rad = state.roll_rad, state.pitch_rad
         if self.faults is not None:  # what faulty devices tell the flight software
             scan = self.faults.apply(scan)
@@ -336,22 +338,20 @@ class ClosedLoop:
         self.recorder.end(result)
         return Flight(result=result, **self._log.arrays(), city=self.city, mission=m)
 
-    def _scan(self, times, positions, attitudes) -> RangeScan:
+    def _scan(self, poses: np.ndarray) -> RangeScan:
+        times = poses[:, 0]
         pulse_t = self.sensor.pulse_times(times[0], times[-1])
-        pose = np.empty((len(pulse_t), 6))  # north, east, down, roll, pitch, yaw at each pulse
-        for j in range(3):
-            pose[:, j] = np.interp(pulse_t, times, positions[:, j])
-            pose[:, 3 + j] = np.interp(pulse_t, times, attitudes[:, j])
-        pos, rpy = pose[:, :3], pose[:, 3:]
+        if kernels.KERNELS is not None:
+            pose = kernels.interp_poses(pulse_t, poses)
+        else:
+            pose = np.empty((len(pulse_t), 6))  # north, east, down, roll, pitch, yaw at each pulse
+            for j in range(6):
+                pose[:, j] = np.interp(pulse_t, times, poses[:, 1 + j])
         pan = self.mount.angles_at(pulse_t) if self.mount.moving else None
-        rays = self.sensor.rays(pulse_t, pos, rpy, pan)
+        rays = self.sensor.rays_at_poses(pulse_t, pose, pan)
         # No containment test: the mount is in free air until the loop detects a collision.
-        hits = self.world.cast_rays(
-            rays.origins_ned_m,
-            rays.directions_ned,
-            self.sensor.config.max_range_m,
-            check_inside=False,
-        )
+        max_range_m = self.sensor.config.max_range_m
+        hits = self.world.cast_rays(rays.origins_ned_m, rays.directions_ned, max_range_m, False)
         return self.sensor.measure(rays, hits)
 
 
@@ -391,15 +391,15 @@ class _TrajectoryLog:
         }
 
 
-def _poses(samples: list[StateSample]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(K,) times, (K, 3) positions and (K, 3) attitudes of a tick's samples, the yaw unwrapped
+def _poses(samples: list[StateSample]) -> np.ndarray:
+    """(K, 7) time, north, east, down, roll, pitch, yaw of a tick's samples, the yaw unwrapped
     so that interpolation between 359 and 1 degrees goes the short way."""
     poses = np.array([s[:7] for s in samples])  # time, north, east, down, roll, pitch, yaw
     yaw = poses[0, 6]
     for i in range(1, len(samples)):
         yaw += math.remainder(samples[i].yaw_rad - yaw, 2.0 * math.pi)
         poses[i, 6] = yaw
-    return poses[:, 0], poses[:, 1:4], poses[:, 4:7]
+    return poses
 
 
 def _plausible(state: AircraftState) -> bool:

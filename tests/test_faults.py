@@ -13,7 +13,8 @@ from sim3d.errors import ConfigError
 from sim3d.loop import fly
 from sim3d.output.recorder import MemoryRecorder
 from sim3d.sensors.faults import BeamFaults, FaultConfig, FaultInjector, fault_injector
-from sim3d.sensors.rangefinder import RangefinderConfig, RangeScan
+from sim3d.sensors.rangefinder import RangeScan
+from sim3d.sensors.rangefinder_config import RangefinderConfig
 
 SENSOR = RangefinderConfig()
 

@@ -38,7 +38,7 @@ ROOT = Path(__file__).resolve().parents[1]
 _PROBE = textwrap.dedent(
     """
     import json, sys
-    import sim3d, sim3d.aircraft, sim3d.cities, sim3d.controllers
+    import sim3d, sim3d.aircraft, sim3d.cities, sim3d.controllers, sim3d.kernels
     from sim3d.cities.generate import generate_city
     from sim3d.cities.registry import load_preset, preset_names
     from sim3d.config.controller_presets import preset_names as controller_preset_names
@@ -61,6 +61,7 @@ _PROBE = textwrap.dedent(
         "start_airspeed_mps": state.airspeed_mps,
         "buildings": len(city.buildings),
         "code": code_identity(),
+        "kernels": sim3d.kernels.KERNELS is not None,
         "sys_path": sys.path,
     }))
     """
@@ -154,10 +155,11 @@ def _source_copy(target: Path) -> Path:
     """
     project = tomllib.loads((ROOT / "pyproject.toml").read_text())
     folders = set(project["tool"]["setuptools"]["package-dir"].values())
-    ignore = shutil.ignore_patterns("__pycache__", "*.pyc")
+    # A kernel built in place (*.so) must not ride along: the wheel compiles its own.
+    ignore = shutil.ignore_patterns("__pycache__", "*.pyc", "*.so")
     for folder in folders:
         shutil.copytree(ROOT / folder, target / folder, ignore=ignore)
-    for name in ("pyproject.toml", project["project"]["readme"]):
+    for name in ("pyproject.toml", "setup.py", project["project"]["readme"]):
         shutil.copy2(ROOT / name, target / name)
     return target
 
@@ -203,6 +205,7 @@ def test_wheel_install_works_from_its_own_site_packages(wheel_venv):
     assert abs(report["altitude_m"] - 50.0) < 2.0  # JSBSim flew, engines and autopilot loaded
     assert abs(report["start_airspeed_mps"] - 10.0) < 0.1
     assert report["buildings"] > 0
+    assert report["kernels"], "the wheel's compiled kernels (sim3d/_kernels.c) did not build"
     # The installed copy is the same code as the checkout: a sweep's fingerprint names it.
     from sim3d.studies.provenance import code_identity
 

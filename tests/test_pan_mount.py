@@ -17,7 +17,8 @@ from sim3d.controllers.guidance import GuidanceLaw
 from sim3d.loop import fly
 from sim3d.output.recorder import MemoryRecorder
 from sim3d.sensors.pan_mount import PanMount
-from sim3d.sensors.rangefinder import RangefinderConfig, Rangefinders
+from sim3d.sensors.rangefinder import Rangefinders
+from sim3d.sensors.rangefinder_config import RangefinderConfig
 
 
 def test_the_servo_slews_at_its_rate_and_stops_at_its_travel():

@@ -10,16 +10,12 @@ import pytest
 import trimesh
 
 from sim3d.cities.model import ObstacleKind
-from sim3d.environment.world import RayHits, World
+from sim3d.environment.answers import RayHits
+from sim3d.environment.world import World
 from sim3d.errors import ConfigError
 from sim3d.frames import body_to_ned_matrix, ned_to_enu
-from sim3d.sensors.rangefinder import (
-    Beam,
-    RangefinderConfig,
-    Rangefinders,
-    RangeScan,
-    v_gap_angle_deg,
-)
+from sim3d.sensors.rangefinder import Beam, Rangefinders, RangeScan
+from sim3d.sensors.rangefinder_config import RangefinderConfig, v_gap_angle_deg
 from sim3d.tomlconfig import from_mapping
 
 DEG = math.pi / 180.0

@@ -42,7 +42,7 @@ def test_each_engine_is_imported_in_its_own_module_only(engine):
 
 def test_sim3d_top_holds_only_the_shared_leaves():
     top = sorted(p.name for p in SIM3D.glob("*.py") if p.name != "__init__.py")
-    assert len(top) <= 8, top
+    assert len(top) <= 9, top  # the seven leaves of docs/architecture.md, kernels.py, loop.py
     packages = sorted(p.name for p in SIM3D.iterdir() if (p / "__init__.py").is_file())
     assert packages == [
         "cli", "config", "environment", "envs", "output", "sensors", "studies", "vehicle",

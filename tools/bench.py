@@ -52,7 +52,8 @@ from sim3d.controllers.guidance import GuidanceLaw
 from sim3d.environment import embree_rays
 from sim3d.environment.world import World
 from sim3d.loop import build_city, fly
-from sim3d.sensors.rangefinder import RangefinderConfig, Rangefinders
+from sim3d.sensors.rangefinder import Rangefinders
+from sim3d.sensors.rangefinder_config import RangefinderConfig
 from sim3d.vehicle import jsbsim_props as jp
 from sim3d.vehicle.jsbsim import JSBSimFDM
 from sim3d.vehicle.model import FlightStart
@@ -226,6 +227,7 @@ def _instrumented_points():
         (JSBSimFDM, "state_of", "state_read"),  # the states the loop makes of them
         (Rangefinders, "pulse_times", "sensor_model"),
         (Rangefinders, "rays", "sensor_model"),
+        (Rangefinders, "rays_at_poses", "sensor_model"),
         (Rangefinders, "measure", "sensor_model"),
         (World, "cast_rays", "ray_cast_python"),
         (world_module.pybullet, "rayTestBatch", "ray_cast_pybullet"),

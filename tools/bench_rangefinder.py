@@ -22,7 +22,8 @@ import trimesh
 import sim3d.environment.world as world_module
 from sim3d.cities.model import ObstacleKind
 from sim3d.environment.world import World
-from sim3d.sensors.rangefinder import RangefinderConfig, Rangefinders
+from sim3d.sensors.rangefinder import Rangefinders
+from sim3d.sensors.rangefinder_config import RangefinderConfig
 
 CONTROL_HZ = 50.0
 ALTITUDE_M = 25.0

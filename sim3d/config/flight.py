@@ -33,7 +33,7 @@ from sim3d.controllers.config import GuidanceConfig
 from sim3d.environment.wind import WindConfig
 from sim3d.errors import MissionError
 from sim3d.sensors.faults import FaultConfig
-from sim3d.sensors.rangefinder import RangefinderConfig
+from sim3d.sensors.rangefinder_config import RangefinderConfig
 
 
 @dataclass(frozen=True)

@@ -31,7 +31,7 @@ from sim3d.environment import embree_rays
 from sim3d.environment.wind import WindConfig
 from sim3d.errors import ConfigError, UnknownNameError
 from sim3d.sensors.faults import FaultConfig
-from sim3d.sensors.rangefinder import RangefinderConfig
+from sim3d.sensors.rangefinder_config import RangefinderConfig
 from sim3d.tomlconfig import from_mapping, load_toml, replace_dotted
 
 DEFAULT_CONTROLLER_PRESET = "robust_street"

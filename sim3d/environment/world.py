@@ -20,13 +20,13 @@ import contextlib
 import itertools
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
 from operator import itemgetter
 from types import TracebackType
 
 import numpy as np
 import trimesh
 
+from sim3d import kernels
 from sim3d.quiet import quiet_native
 
 with quiet_native((1, 2)):  # pybullet prints its build time on import
@@ -34,6 +34,7 @@ with quiet_native((1, 2)):  # pybullet prints its build time on import
 
 from sim3d.cities.model import ObstacleKind
 from sim3d.environment import embree_rays
+from sim3d.environment.answers import RayHits, SweptPath
 from sim3d.environment.clearance_field import ClearanceField
 from sim3d.environment.containment import ParityContainment
 from sim3d.environment.mesh_pieces import mesh_pieces
@@ -56,38 +57,6 @@ _BODY_OF, _FRACTION_OF = itemgetter(0), itemgetter(2)
 # Engines for `World.cast_rays`' first hits: PyBullet (the reference, always present) or Embree
 # (sim3d.environment.embree_rays, optional; docs/benchmarks.md). Everything else is PyBullet's.
 RAY_ENGINES = ("pybullet", "embree")
-
-
-@dataclass(frozen=True)
-class RayHits:
-    """Results of `World.cast_rays`, one entry per ray.
-
-    distance_m: (N,) float, metres along the ray to the first surface; NaN on a miss within
-        range or when the ray starts inside a solid.
-    kind: (N,) int8 `ObstacleKind` values: what was hit (NONE on a miss), or the solid the ray
-        started inside.
-    started_inside: (N,) bool, the ray's origin is inside a solid (including below the ground).
-    """
-
-    distance_m: np.ndarray
-    kind: np.ndarray
-    started_inside: np.ndarray
-
-
-@dataclass(frozen=True)
-class SweptPath:
-    """What `World.sweep_sphere` found along a path.
-
-    clearance_m: the path end's distance to the nearest building, clutter or wall surface
-        (inf if none within the search); nearest: that surface's kind.
-    contact: what the swept sphere touched first (NONE if nothing); contact_segment: the index
-        i of the first segment path[i-1] -> path[i] that touches it, 0 if none.
-    """
-
-    clearance_m: float
-    nearest: ObstacleKind
-    contact: ObstacleKind
-    contact_segment: int
 
 
 class World:
@@ -196,6 +165,10 @@ class World:
             )
         if not max_range_m > 0.0:
             raise ValueError(f"max_range_m = {max_range_m}: expected > 0")
+        if kernels.KERNELS is not None and self._embree is None:
+            from_enu, to_enu = kernels.ray_segments_enu(origins, directions, max_range_m)
+            distance, kind = self._first_hits_compiled(from_enu, to_enu, float(max_range_m))
+            return self._with_containment(from_enu, distance, kind, check_inside)
         # |d|^2 within 1 +- 2e-6 is |d| within 1 +- 1e-6 (einsum: no (N, 3) temporaries).
         if np.any(np.abs(np.einsum("ij,ij->i", directions, directions) - 1.0) > 2e-6):
             raise ValueError("directions_ned: expected unit vectors")
@@ -208,7 +181,10 @@ class World:
             body, fraction = self._ray_batch(from_enu, to_enu)
             distance = np.where(body >= 0, fraction * max_range_m, np.nan)
             kind = self._kind_of_body[body + 1]
+        return self._with_containment(from_enu, distance, kind, check_inside)
 
+    def _with_containment(self, from_enu, distance, kind, check_inside: bool) -> RayHits:
+        """The hits, with each ray that started inside a solid marked (`check_inside`)."""
         if not check_inside or len(from_enu) == 0:
             return RayHits(distance, kind, np.zeros(len(from_enu), dtype=bool))
         inside_kind = self._inside_kinds(from_enu)
@@ -218,26 +194,43 @@ class World:
             kind = np.where(inside, inside_kind, kind).astype(np.int8)
         return RayHits(distance_m=distance, kind=kind, started_inside=inside)
 
+    def _ray_batches(self, from_enu: np.ndarray, to_enu: np.ndarray):
+        """rayTestBatch's results in ENU, batch by batch: (slice, the batch's hit tuples)."""
+        for start in range(0, len(from_enu), MAX_RAYS_PER_BATCH):
+            stop = min(start + MAX_RAYS_PER_BATCH, len(from_enu))
+            # pybullet reads (M, 3) float arrays as they are: no tolist() round trip.
+            yield (
+                slice(start, stop),
+                pybullet.rayTestBatch(
+                    from_enu[start:stop],
+                    to_enu[start:stop],
+                    # Bullet's threads pay off only for large batches (measured: 200 rays 200 -> 140
+                    # us on 2 cores; 20 rays no gain).
+                    numThreads=0 if stop - start > _THREADED_BATCH_MIN else 1,
+                    physicsClientId=self._client,
+                ),
+            )
+
     def _ray_batch(self, from_enu: np.ndarray, to_enu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Raw rayTestBatch in ENU: (hit body id or -1, hit fraction), split into legal batches."""
         n = len(from_enu)
         body = np.empty(n, dtype=np.int64)
         fraction = np.empty(n, dtype=float)
-        for start in range(0, n, MAX_RAYS_PER_BATCH):
-            stop = min(start + MAX_RAYS_PER_BATCH, n)
-            # pybullet reads (M, 3) float arrays as they are: no tolist() round trip.
-            results = pybullet.rayTestBatch(
-                from_enu[start:stop],
-                to_enu[start:stop],
-                # Bullet's threads pay off only for large batches (measured: 200 rays 200 -> 140
-                # us on 2 cores; 20 rays no gain).
-                numThreads=0 if stop - start > _THREADED_BATCH_MIN else 1,
-                physicsClientId=self._client,
-            )
-            m = stop - start
-            body[start:stop] = np.fromiter(map(_BODY_OF, results), np.int64, m)
-            fraction[start:stop] = np.fromiter(map(_FRACTION_OF, results), float, m)
+        for part, results in self._ray_batches(from_enu, to_enu):
+            m = part.stop - part.start
+            body[part] = np.fromiter(map(_BODY_OF, results), np.int64, m)
+            fraction[part] = np.fromiter(map(_FRACTION_OF, results), float, m)
         return body, fraction
+
+    def _first_hits_compiled(self, from_enu, to_enu, max_range_m: float):
+        """(distance m, NaN on a miss; int8 kind) of each ray: the batches' tuples parsed by
+        sim3d/_kernels.c, the same numbers as `_ray_batch` and the lookup in `cast_rays`."""
+        distance, kind = np.empty(len(from_enu)), np.empty(len(from_enu), dtype=np.int8)
+        for part, results in self._ray_batches(from_enu, to_enu):
+            kernels.KERNELS.hits_from_results(
+                results, max_range_m, self._kind_of_body, distance[part], kind[part]
+            )
+        return distance, kind
 
     # -- containment --------------------------------------------------------------------------
 

@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 if TYPE_CHECKING:
-    from sim3d.sensors.rangefinder import RangefinderConfig
+    from sim3d.sensors.rangefinder_config import RangefinderConfig
 
 
 def beam_fan_body(cfg: RangefinderConfig) -> np.ndarray:

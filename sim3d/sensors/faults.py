@@ -38,7 +38,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sim3d.sensors.rangefinder import RangefinderConfig, RangeScan
+from sim3d.sensors.rangefinder import RangeScan
+from sim3d.sensors.rangefinder_config import RangefinderConfig
 from sim3d.tomlconfig import finite, require
 
 _DRAWS_PER_PULSE_BEAM = 3  # dropout, spike, spike range

@@ -29,13 +29,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from sim3d import kernels
 from sim3d.cities.model import ObstacleKind
 from sim3d.frames import body_to_ned_matrices
 from sim3d.sensors.beam_fan import beam_fan_body, pan_matrices
-from sim3d.tomlconfig import finite, require
+from sim3d.sensors.rangefinder_config import RangefinderConfig
 
 if TYPE_CHECKING:
-    from sim3d.environment.world import RayHits
+    from sim3d.environment.answers import RayHits
 
 # A pulse time stamp within this fraction of a pulse period of a grid point counts as on it, so
 # control-tick times that are n * dt in floating point do not gain or lose a pulse.
@@ -48,165 +49,6 @@ class Beam(enum.IntEnum):
 
     LEFT = 0  # port, toward -y body
     RIGHT = 1  # starboard, toward +y body
-
-
-def v_gap_angle_deg(width_m: float, distance_m: float) -> float:
-    """The paper's eq. 1: alpha = 2 atan(W / (2 D)), in degrees.
-
-    `width_m` (W) is the narrowest obstacle to detect, `distance_m` (D) the least distance that
-    still allows avoidance; W = D = 10 m gives about 53 degrees.
-    """
-    if not (width_m > 0 and math.isfinite(width_m)):
-        raise ValueError(f"width_m = {width_m!r}: expected a positive finite width in metres")
-    if not (distance_m > 0 and math.isfinite(distance_m)):
-        raise ValueError(f"distance_m = {distance_m!r}: expected a positive finite distance in m")
-    return math.degrees(2.0 * math.atan(width_m / (2.0 * distance_m)))
-
-
-# Ray casts a beam may ask for per simulated second (pulse rate x rays per pulse). At ~1.5 us a
-# ray (docs/cities.md) the bound costs 0.6 s of CPU per simulated second for both beams; the
-# default (500 Hz x 5 rays) is 80 times below it.
-MAX_RAYS_PER_S = 200_000.0
-
-
-@dataclass(frozen=True)
-class RangefinderConfig:
-    """The pair of rangefinders: V geometry, device figures and the divergence model.
-
-    Sources (see docs/rangefinder.md): MRL100 figures from the paper's Table 1; alpha from its
-    simulations; the rest are this project's modelling choices, justified in the docs.
-    """
-
-    alpha_deg: float = 40.0  # V gap angle between the beams; the paper's simulations use 40
-    # Both beams pitched down from the wing plane by this angle (deg, body frame); 0 = the
-    # paper's beams in the wing plane. A variant (docs/variants.md): tilted down, the beams
-    # also see buildings a little lower than the flight altitude (their roofs).
-    depression_deg: float = 0.0
-    pulse_rate_hz: float = 500.0  # MRL100 pulse repetition (Table 1)
-    min_range_m: float = 0.1  # MRL100 "~0.1 m" (Table 1): nearer hits are blanked
-    max_range_m: float = 100.0  # MRL100 ">100 m" (Table 1): no return beyond
-    resolution_m: float = 0.2  # MRL100 "<0.2 m" (Table 1): readings are multiples of this
-    # Assumed: Table 1 gives no accuracy; 1 sigma = half the resolution step, so noise and
-    # quantisation are of one size (quantisation alone is 0.2 / sqrt(12) = 0.058 m rms).
-    noise_std_m: float = 0.1
-    divergence_mrad: float = 10.0  # MRL100 full angle, 10 x 10 mrad (Table 1)
-    # Axis + a ring of 4 on the footprint's edge: the fewest that see a thin pole anywhere in
-    # the footprint. 1 (the axis alone, a fifth of the rays) flies no worse in paired studies
-    # of robust_3d and robust_track, nor resolved better (docs/rangefinder.md, "One ray or the
-    # cone"): the cone stays, the device's footprint and the sensor of every documented flight.
-    divergence_rays: int = 5
-    min_return_rays: int = 1  # rays that must return within one gate: 1 = Gazebo's range sensor
-    return_gate_m: float = 1.0  # rays returning within this of the nearest form one return
-    dropout_rate: float = 0.0  # probability that a pulse gives no return, per pulse and beam
-    # The Twin Star II's nose, ~0.4 m ahead of its CG (aircraft/twinstar/twinstar.xml puts the
-    # CG 0.415 m behind the nose); both devices side by side there, on the body x axis.
-    mount_body_m: tuple[float, float, float] = (0.4, 0.0, 0.0)
-    # The pan servo that turns both beams about body z (sim3d/sensors/pan_mount.py: a micro
-    # servo's travel and derated slew rate). It moves only when the flight software commands
-    # it (controller.track_sensing); otherwise the beams are body-fixed, as in the paper.
-    pan_limit_deg: float = 45.0
-    pan_rate_dps: float = 300.0
-
-    def __post_init__(self) -> None:
-        require(
-            "alpha_deg",
-            self.alpha_deg,
-            finite(self.alpha_deg) and (0.0 < self.alpha_deg < 180.0),
-            "in (0, 180) degrees",
-        )
-        require(
-            "depression_deg",
-            self.depression_deg,
-            finite(self.depression_deg) and (-45.0 < self.depression_deg < 45.0),
-            "in (-45, 45) degrees below the wing plane",
-        )
-        require(
-            "pulse_rate_hz",
-            self.pulse_rate_hz,
-            finite(self.pulse_rate_hz) and (self.pulse_rate_hz > 0),
-            "> 0 Hz",
-        )
-        require(
-            "min_range_m",
-            self.min_range_m,
-            finite(self.min_range_m) and (self.min_range_m >= 0),
-            ">= 0 m",
-        )
-        require(
-            "max_range_m",
-            self.max_range_m,
-            finite(self.max_range_m) and (self.max_range_m > self.min_range_m),
-            f"> min_range_m ({self.min_range_m} m)",
-        )
-        require(
-            "resolution_m",
-            self.resolution_m,
-            finite(self.resolution_m) and (self.resolution_m > 0),
-            "> 0 m",
-        )
-        require(
-            "noise_std_m",
-            self.noise_std_m,
-            finite(self.noise_std_m) and (self.noise_std_m >= 0),
-            ">= 0 m",
-        )
-        require(
-            "divergence_mrad",
-            self.divergence_mrad,
-            finite(self.divergence_mrad) and (0 <= self.divergence_mrad < 1000),
-            "in [0, 1000)",
-        )
-        rays_per_s = self.pulse_rate_hz * self.divergence_rays
-        if rays_per_s > MAX_RAYS_PER_S:
-            raise ValueError(
-                f"pulse_rate_hz = {self.pulse_rate_hz:g} with divergence_rays = "
-                f"{self.divergence_rays}: {rays_per_s:.3g} rays a second per beam, expected at "
-                f"most {MAX_RAYS_PER_S:,.0f} (rangefinders for MAVs pulse at most ~40 kHz; "
-                "more would take hours per simulated minute)"
-            )
-        if not (self.divergence_rays == 1 or self.divergence_rays >= 4):
-            raise ValueError(
-                f"divergence_rays = {self.divergence_rays!r}: expected 1 (axis only) or >= 4 "
-                "(axis and a ring of at least 3)"
-            )
-        if not 1 <= self.min_return_rays <= self.divergence_rays:
-            raise ValueError(
-                f"min_return_rays = {self.min_return_rays!r}: expected 1 to divergence_rays "
-                f"({self.divergence_rays})"
-            )
-        require(
-            "return_gate_m",
-            self.return_gate_m,
-            finite(self.return_gate_m) and (self.return_gate_m > 0),
-            "> 0 m",
-        )
-        require(
-            "dropout_rate",
-            self.dropout_rate,
-            finite(self.dropout_rate) and (0 <= self.dropout_rate <= 1),
-            "in [0, 1]",
-        )
-        require(
-            "pan_limit_deg",
-            self.pan_limit_deg,
-            finite(self.pan_limit_deg) and (0.0 <= self.pan_limit_deg <= 90.0),
-            "in [0, 90] degrees either side of the nose (0 = a fixed mount)",
-        )
-        require(
-            "pan_rate_dps",
-            self.pan_rate_dps,
-            finite(self.pan_rate_dps) and (self.pan_rate_dps > 0.0),
-            "> 0 degrees a second",
-        )
-        if len(self.mount_body_m) != 3 or not all(math.isfinite(v) for v in self.mount_body_m):
-            raise ValueError(
-                f"mount_body_m = {self.mount_body_m!r}: expected 3 finite numbers (x, y, z body, m)"
-            )
-
-    @classmethod
-    def from_obstacle_size(cls, width_m: float, distance_m: float, **fields) -> RangefinderConfig:
-        """A config whose alpha follows the paper's eq. 1 from W and D (see `v_gap_angle_deg`)."""
-        return cls(alpha_deg=v_gap_angle_deg(width_m, distance_m), **fields)
 
 
 @dataclass(frozen=True, eq=False)
@@ -281,6 +123,11 @@ class Rangefinders:
         self._fan_body = beam_fan_body(config)  # (2 * R, 3)
         self._fan_body_t = np.ascontiguousarray(self._fan_body.T)  # (3, 2 * R)
         self._mount_body_m = np.asarray(config.mount_body_m, dtype=float)
+        # The return rule's figures for the compiled kernel (the numpy code's own expressions).
+        self._return_figures = (
+            config.min_range_m, config.max_range_m, config.noise_std_m,
+            1.0 / config.resolution_m, config.resolution_m, int(_NONE),
+        )  # fmt: skip
 
     @property
     def rays_per_beam(self) -> int:
@@ -324,11 +171,26 @@ class Rangefinders:
                 f"pos_ned_m {pos.shape} and rpy_rad {np.shape(rpy_rad)}: expected ({k}, 3) each, "
                 "one pose per pulse time"
             )
-        body_to_ned = body_to_ned_matrices(rpy_rad)  # (K, 3, 3)
+        pose = np.empty((k, 6))
+        pose[:, :3], pose[:, 3:] = pos, rpy_rad
+        return self.rays_at_poses(times_s, pose, pan_rad)
+
+    def rays_at_poses(
+        self, times_s: np.ndarray, pose: np.ndarray, pan_rad: np.ndarray | None = None
+    ) -> BeamRays:
+        """`rays` with each pulse's pose in one (K, 6) float array: north, east, down (m) of
+        the centre of gravity, roll, pitch, yaw (rad); what the loop interpolates."""
+        if pan_rad is not None and not np.any(pan_rad):
+            pan_rad = None  # a mount at 0: the body-fixed fan, without the pan's products
+        k, n_fan = times_s.shape[0], self._fan_body.shape[0]
+        if kernels.KERNELS is not None:
+            rays = kernels.pose_rays(pose, pan_rad, self._fan_body, self._mount_body_m)
+            return BeamRays(times_s, *rays, self.rays_per_beam)
+        pos, rpy = pose[:, :3], pose[:, 3:]
+        body_to_ned = body_to_ned_matrices(rpy)  # (K, 3, 3)
         beams_to_ned = body_to_ned
-        if pan_rad is not None and np.any(pan_rad):
+        if pan_rad is not None:
             beams_to_ned = body_to_ned @ pan_matrices(np.asarray(pan_rad, dtype=float))
-        n_fan = self._fan_body.shape[0]
         # (K, 3, 3) @ (3, 2R) -> (K, 3, 2R); the transpose view then copies once, into (K*2R, 3).
         directions = (beams_to_ned @ self._fan_body_t).transpose(0, 2, 1).reshape(k * n_fan, 3)
         mount_ned = body_to_ned @ self._mount_body_m + pos  # (K, 3)
@@ -347,6 +209,8 @@ class Rangefinders:
         cfg = self.config
         k, r = rays.n_pulses, rays.rays_per_beam
         n = 2 * k  # (pulse, beam) rows; arrays below are (n, R) or (n,) and reshaped at the end
+        if kernels.KERNELS is not None and cfg.min_return_rays == 1:
+            return self._measure_compiled(rays, hits)
         dist = np.asarray(hits.distance_m, dtype=float).reshape(n, r)
         kind = np.asarray(hits.kind).reshape(n * r)
         inside = np.asarray(hits.started_inside).reshape(n, r)
@@ -389,6 +253,33 @@ class Rangefinders:
             dropped=dropped.reshape(k, 2),
             beam_origin_ned_m=origin,
             beam_axis_ned=axis,
+        )
+
+    def _measure_compiled(self, rays: BeamRays, hits: RayHits) -> RangeScan:
+        """`measure` (one return ray) in one pass of sim3d/_kernels.c: the same draws of the
+        stream, in the same order, and the same numbers."""
+        cfg = self.config
+        k, r = rays.n_pulses, rays.rays_per_beam
+        n = 2 * k
+        noise = self._rng.standard_normal(n)
+        dropped = self._rng.random(n) < cfg.dropout_rate
+        reading, truth = np.empty((k, 2)), np.empty((k, 2))
+        truth_kind, ret_kind = np.empty((k, 2), np.int8), np.empty((k, 2), np.int8)
+        kernels.KERNELS.returns(
+            np.ascontiguousarray(hits.distance_m, dtype=float),
+            np.ascontiguousarray(hits.kind, dtype=np.int8),
+            np.ascontiguousarray(hits.started_inside, dtype=bool),
+            r, noise, dropped, self._return_figures, reading, truth, truth_kind, ret_kind,
+        )  # fmt: skip
+        return RangeScan(
+            time_s=rays.time_s,
+            range_m=reading,
+            truth_range_m=truth,
+            truth_kind=truth_kind,
+            return_kind=ret_kind,
+            dropped=dropped.reshape(k, 2),
+            beam_origin_ned_m=rays.axis_origins_ned_m,
+            beam_axis_ned=rays.axis_directions_ned,
         )
 
 

@@ -20,7 +20,7 @@ import sim3d
 
 # The installed packages whose files decide a flight (the top-level folders map into sim3d).
 _PACKAGES = ("sim3d", "sim3d.aircraft", "sim3d.cities", "sim3d.controllers")
-_SUFFIXES = (".py", ".xml", ".toml")
+_SUFFIXES = (".py", ".xml", ".toml", ".c")  # .c: the compiled kernels' source
 
 
 @cache
