@@ -209,6 +209,11 @@ class GuidanceConfig:
     # in at a shallow angle ahead, whose line runs through the aircraft, is no street side.
     # 0 = any share (robust_street as measured).
     d_safe_street_min_side_m: float = 0.0
+    # Near a waypoint, D_safe is at most the waypoint's distance less the acceptance radius plus
+    # this margin (m), never below d_safe_street_floor_m: a wall beyond the waypoint does not
+    # stand between the aircraft and it, and the floor still leaves room to turn once it is
+    # reached (the street D_safe's floor). 0 = off (the paper).
+    d_safe_waypoint_margin_m: float = 0.0
     acceptance_radius_m: float = 20.0  # a waypoint this near (horizontally) is reached
     airspeed_cmd_mps: float = 10.0  # for the autopilot's airspeed hold; paper V = 10 m/s
     # The beam health monitor (controllers/health.py): reports dead and stuck beams, and a
@@ -259,6 +264,7 @@ class GuidanceConfig:
             "d_safe_turn_radii",
             "d_safe_street_fraction",
             "d_safe_street_min_side_m",
+            "d_safe_waypoint_margin_m",
             "closing_only_m",
             "pan_deadband_deg",
             "pan_turn_lead_s",

@@ -265,8 +265,9 @@ class GuidanceLaw:
             )
         left, right = beams
         d_safe_m = self._conditioners[0].d_safe_m
+        next_d_safe_m = cfg.effective_d_safe_m
         if self._street is not None:  # next tick's D_safe, from this tick's walls
-            street_m = self._street.update(
+            next_d_safe_m = self._street.update(
                 self._clock_s or 0.0,
                 tuple(
                     (b.x_level_m, b.y_level_m) if b.obstacle_m < math.inf else (math.inf,) * 2
@@ -275,8 +276,16 @@ class GuidanceLaw:
                 north, east, heading_rad, heading_rad if course_rad is None else course_rad,
                 dt_s,
             )  # fmt: skip
+        if cfg.d_safe_waypoint_margin_m > 0.0 and not self.waypoints.done:
+            wp_north, wp_east = self.waypoints.current
+            reach_m = math.hypot(wp_north - north, wp_east - east) - cfg.acceptance_radius_m
+            next_d_safe_m = min(
+                next_d_safe_m,
+                max(reach_m + cfg.d_safe_waypoint_margin_m, cfg.d_safe_street_floor_m),
+            )
+        if self._street is not None or cfg.d_safe_waypoint_margin_m > 0.0:
             for cond in self._conditioners:
-                cond.d_safe_m = street_m
+                cond.d_safe_m = next_d_safe_m
         phi_ap = self._govern_return(phi_ap, left, right, dt_s)
         cmd, mode = self.logic.command(
             left.pid_output_rad,

@@ -305,3 +305,21 @@ def test_d_safe_follows_a_narrow_street_so_its_side_walls_are_not_obstacles_on_t
     assert fixed.d_safe_m == 50.0
     assert fixed.left.error_m == pytest.approx(39.47 - 50.0, abs=0.5)
     assert fixed.right.error_m == pytest.approx(39.47 - 50.0, abs=0.5)
+
+
+@pytest.mark.parametrize("margin_m", [0.0, 15.0])
+def test_d_safe_near_a_waypoint_leaves_a_wall_beyond_it_alone(margin_m):
+    """A wall 40 m along the left beam, the waypoint 45 m ahead: beyond the acceptance radius
+    (20 m) it is 25 m away, so with a 15 m margin D_safe is 40 m and the wall, no nearer than
+    that, gives no error; without it (the paper) D_safe is 50 m and the wall is an obstacle.
+    Far from the waypoint D_safe is the paper's; near it, never below the 25 m floor."""
+    cfg = dataclasses.replace(PAPER, d_safe_waypoint_margin_m=margin_m)
+    near = run(GuidanceLaw(cfg, [[45.0, 0.0]]), 40.0, math.nan)
+    if margin_m:
+        assert near.d_safe_m == pytest.approx(40.0)
+        assert near.left.error_m == 0.0 and near.mode == LogicMode.AUTOPILOT
+    else:
+        assert near.d_safe_m == 50.0 and near.left.error_m == pytest.approx(-10.0)
+    assert run(GuidanceLaw(cfg, FAR_WP), 40.0, math.nan).d_safe_m == 50.0
+    at = run(GuidanceLaw(cfg, [[25.0, 0.0]]), 20.0, math.nan)
+    assert at.d_safe_m == (25.0 if margin_m else 50.0)
