@@ -88,6 +88,9 @@ def test_the_instruction_count_is_read_from_callgrind_and_a_bad_window_refused(c
     with pytest.raises(SystemExit):
         tool.main(["--start-s", "5", "--seconds", "2"])
     assert "expected 0 < start < end" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        tool.main(["--preset", "no_such_law"])
+    assert "no_such_law" in capsys.readouterr().err
 
 
 def test_the_measured_child_flies_recorded_and_headless():

@@ -2,6 +2,7 @@
 host cannot blur.
 
     python tools/bench_instructions.py [--seconds 32] [--start-s 2] [--record] [--json F]
+        [--preset NAME]
 
 CPU time on a shared VM moves by +-20 % between runs minutes apart (docs/benchmarks.md); the
 instructions a flight executes do not. Each configuration (headless; with `--record` also
@@ -11,8 +12,10 @@ difference in time is the steady cost of a simulated second: imports, city gener
 model load and spin-up cancel out. Every thread counts (Rerun's writer included), run one at a
 time by valgrind, so a change's count is the same on every run of the same code. Instructions
 are not time (a cache miss costs more than an add): use it to rank changes, and CPU time on a
-quiet machine for the targets. Needs valgrind (`apt-get install valgrind`); a 30 s window
-takes about three minutes per configuration.
+quiet machine for the targets. `--preset` flies another controller preset (default: the
+default law); SIM3D_NO_KERNELS=1 counts the numpy code in place of the compiled kernels
+(sim3d/kernels.py), an A/B of the two in one environment. Needs valgrind (`apt-get install
+valgrind`); a 30 s window takes about three minutes per configuration.
 """
 
 from __future__ import annotations
@@ -32,13 +35,13 @@ from sim3d.atomic import write_text_atomic
 _COLLECTED = re.compile(r"Collected\s*:\s*(\d+)")
 
 
-def fly_child(seconds: float, record: bool) -> None:
+def fly_child(seconds: float, record: bool, preset: str | None = None) -> None:
     """The measured process: the default mission cut at `seconds`, recorded or not."""
     os.environ.setdefault("RERUN_TELEMETRY_ENABLED", "0")
     from sim3d.config.scenario import MissionConfig, Scenario
     from sim3d.loop import build_city, fly
 
-    scenario = Scenario(mission=MissionConfig(time_limit_s=seconds))
+    scenario = Scenario(controller_preset=preset, mission=MissionConfig(time_limit_s=seconds))
     city = build_city(scenario)
     import rerun  # noqa: F401  (imported either way: the import is not what is compared)
 
@@ -63,11 +66,12 @@ def collected(stderr: str) -> int:
     return int(match.group(1))
 
 
-def count(seconds: float, record: bool) -> int:
+def count(seconds: float, record: bool, preset: str | None = None) -> int:
     """Instructions of one child flight, every thread."""
     argv = [
         "valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null",
         sys.executable, __file__, "--child", str(seconds), *(["--record"] if record else []),
+        *(["--preset", preset] if preset else []),
     ]  # fmt: skip
     done = subprocess.run(argv, capture_output=True, text=True, check=False)
     if done.returncode != 0:
@@ -75,9 +79,10 @@ def count(seconds: float, record: bool) -> int:
     return collected(done.stderr)
 
 
-def per_sim_second(start_s: float, seconds: float, record: bool) -> float:
+def per_sim_second(start_s: float, seconds: float, record: bool, preset: str | None) -> float:
     """M instructions per simulated second between `start_s` and `seconds`."""
-    return (count(seconds, record) - count(start_s, record)) / (seconds - start_s) / 1e6
+    counts = count(seconds, record, preset) - count(start_s, record, preset)
+    return counts / (seconds - start_s) / 1e6
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -86,21 +91,33 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--start-s", type=float, default=2.0, help="the shorter flight, sim s")
     p.add_argument("--record", action="store_true", help="also a flight recording an .rrd")
     p.add_argument("--json", type=Path, help="write the figures here")
+    p.add_argument("--preset", help="controller preset to fly (default: the default law)")
     p.add_argument("--child", type=float, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child is not None:
-        fly_child(args.child, args.record)
+        fly_child(args.child, args.record, args.preset)
         return 0
     if not 0.0 < args.start_s < args.seconds:
         p.error(f"--start-s {args.start_s} and --seconds {args.seconds}: expected 0 < start < end")
+    if args.preset is not None:
+        from sim3d.config.controller_presets import resolve_controller_preset
+        from sim3d.errors import Sim3dError
+
+        try:
+            resolve_controller_preset(args.preset)
+        except Sim3dError as e:
+            p.error(f"--preset {args.preset}: {e}")
     if shutil.which("valgrind") is None:
         print("valgrind not found: install it (apt-get install valgrind)", file=sys.stderr)
         return 69
-    out = {"window_s": [args.start_s, args.seconds]}
-    out["headless_minstr_per_sim_s"] = per_sim_second(args.start_s, args.seconds, False)
+    out = {"window_s": [args.start_s, args.seconds], "preset": args.preset}
+    window = (args.start_s, args.seconds)
+    out["headless_minstr_per_sim_s"] = per_sim_second(*window, False, args.preset)
     print(f"headless: {out['headless_minstr_per_sim_s']:.1f} M instructions per simulated second")
     if args.record:
-        out["recorded_minstr_per_sim_s"] = per_sim_second(args.start_s, args.seconds, True)
+        out["recorded_minstr_per_sim_s"] = per_sim_second(
+            args.start_s, args.seconds, True, args.preset
+        )
         out["recording_extra"] = (
             out["recorded_minstr_per_sim_s"] / out["headless_minstr_per_sim_s"] - 1.0
         )
