@@ -369,6 +369,13 @@ in grid_a's 40 m streets and 34 m in a 27 m street, never below 25 m; the width 
 straight, parallel traces of the two beams' hits along the ground track (controllers/street.py).
 Measured on the same missions as `robust_lead` in the eight distributions of issue 18."""
 
+ROBUST_WAYPOINT = replace(ROBUST_STREET, d_safe_waypoint_margin_m=15.0)
+"""`robust_street` with a D_safe that knows the waypoint (docs/variants.md, "A D_safe that
+knows the waypoint"): within 55 m of a waypoint D_safe is at most its distance less the 20 m
+acceptance radius plus 15 m, never below 25 m, so walls and roofs beyond a goal no longer turn
+the aircraft away from it. Measured on the first missions of the eight distributions of
+issue 18, paired with `robust_street`'s rows."""
+
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
     "jsbsim_tuned": JSBSIM_TUNED,
@@ -377,6 +384,7 @@ PRESETS: dict[str, GuidanceConfig] = {
     "robust_track": ROBUST_TRACK,
     "robust_lead": ROBUST_LEAD,
     "robust_street": ROBUST_STREET,
+    "robust_waypoint": ROBUST_WAYPOINT,
 }
 
 

@@ -51,6 +51,16 @@ def test_robust_street_is_robust_lead_with_the_measured_street_d_safe():
     assert (street["d_safe_street_fraction"], lead["d_safe_street_fraction"]) == (0.86, 0.0)
 
 
+def test_robust_waypoint_is_robust_street_with_the_measured_waypoint_margin():
+    """docs/variants.md measured `robust_waypoint` as robust_street + d_safe_waypoint_margin_m =
+    15 (flown that way): the preset must be exactly that."""
+    from dataclasses import asdict
+
+    wp, street = asdict(PRESETS["robust_waypoint"]), asdict(PRESETS["robust_street"])
+    assert {k for k in wp if wp[k] != street[k]} == {"d_safe_waypoint_margin_m"}
+    assert (wp["d_safe_waypoint_margin_m"], street["d_safe_waypoint_margin_m"]) == (15.0, 0.0)
+
+
 def test_shipped_files_name_themselves_and_differ_from_their_base():
     for name in file_preset_names():
         config = resolve_controller_preset(name)

@@ -612,6 +612,30 @@ def street_min_side() -> str:
     )
 
 
+# d_safe_waypoint_margin_m = 15 on robust_street, on the same missions (calm: the first 200 of
+# its 500, a random sample, not chosen failures).
+WAYPOINT_COMPARE = tuple(
+    (label, WHERE / f"street_{name}", "*", WHERE / f"wp15_{name}", "*", *rest)
+    for label, name, *rest in (
+        ("grid_a, calm, one 600 m leg (its first 200)", "calm", "first"),
+        ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", "default_mission"),
+        ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
+        ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
+        ("irregular, calm, 600 m", "irregular"),
+        ("dense, calm, 600 m", "dense"),
+        ("narrow, calm, 600 m", "narrow"),
+        ("old_town, calm, 600 m", "old_town"),
+    )
+)  # fmt: skip
+
+
+def waypoint_d_safe() -> str:
+    """`d_safe_waypoint_margin_m = 15` on top of `robust_street`, on the same missions."""
+    return _paired_table(
+        WAYPOINT_COMPARE, "`robust_street`", "+ `d_safe_waypoint_margin_m = 15`", pooled="it"
+    )
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -857,6 +881,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "street_pilots"): street_pilots,
     ("docs/variants.md", "street_everywhere"): street_everywhere,
     ("docs/variants.md", "street_min_side"): street_min_side,
+    ("docs/variants.md", "waypoint_d_safe"): waypoint_d_safe,
 }
 
 
