@@ -373,8 +373,8 @@ ROBUST_WAYPOINT = replace(ROBUST_STREET, d_safe_waypoint_margin_m=15.0)
 """`robust_street` with a D_safe that knows the waypoint (docs/variants.md, "A D_safe that
 knows the waypoint"): within 55 m of a waypoint D_safe is at most its distance less the 20 m
 acceptance radius plus 15 m, never below 25 m, so walls and roofs beyond a goal no longer turn
-the aircraft away from it. Measured on the first missions of the eight distributions of
-issue 18, paired with `robust_street`'s rows."""
+the aircraft away from it. Measured on `robust_street`'s missions in the eight distributions
+of issue 18 (2,500 paired): ahead or even in each, old_town and narrow most."""
 
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,

@@ -612,12 +612,11 @@ def street_min_side() -> str:
     )
 
 
-# d_safe_waypoint_margin_m = 15 on robust_street, on the same missions (calm: the first 200 of
-# its 500, a random sample, not chosen failures).
+# d_safe_waypoint_margin_m = 15 on robust_street, on the same missions.
 WAYPOINT_COMPARE = tuple(
     (label, WHERE / f"street_{name}", "*", WHERE / f"wp15_{name}", "*", *rest)
     for label, name, *rest in (
-        ("grid_a, calm, one 600 m leg (its first 200)", "calm", "first"),
+        ("grid_a, calm, one 600 m leg", "calm"),
         ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", "default_mission"),
         ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
         ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
