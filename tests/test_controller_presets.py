@@ -29,16 +29,12 @@ def test_builtin_and_shipped_names_resolve():
 
 def test_robust_lead_is_robust_track_with_the_measured_turn_lead():
     """docs/variants.md measured `robust_lead` as robust_track + pan_turn_lead_s = 0.3 (the
-    rows were flown that way): the preset must be exactly that; the default is robust_street,
-    robust_lead with the street's D_safe (below)."""
+    rows were flown that way): the preset must be exactly that."""
     from dataclasses import asdict
-
-    from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET
 
     lead, track = asdict(PRESETS["robust_lead"]), asdict(PRESETS["robust_track"])
     assert {k for k in lead if lead[k] != track[k]} == {"pan_turn_lead_s"}
     assert (lead["pan_turn_lead_s"], track["pan_turn_lead_s"]) == (0.3, 0.0)
-    assert DEFAULT_CONTROLLER_PRESET == "robust_street"
 
 
 def test_robust_street_is_robust_lead_with_the_measured_street_d_safe():
@@ -53,12 +49,15 @@ def test_robust_street_is_robust_lead_with_the_measured_street_d_safe():
 
 def test_robust_waypoint_is_robust_street_with_the_measured_waypoint_margin():
     """docs/variants.md measured `robust_waypoint` as robust_street + d_safe_waypoint_margin_m =
-    15 (flown that way): the preset must be exactly that."""
+    15 (flown that way): the preset must be exactly that, and the default."""
     from dataclasses import asdict
+
+    from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET
 
     wp, street = asdict(PRESETS["robust_waypoint"]), asdict(PRESETS["robust_street"])
     assert {k for k in wp if wp[k] != street[k]} == {"d_safe_waypoint_margin_m"}
     assert (wp["d_safe_waypoint_margin_m"], street["d_safe_waypoint_margin_m"]) == (15.0, 0.0)
+    assert DEFAULT_CONTROLLER_PRESET == "robust_waypoint"
 
 
 def test_shipped_files_name_themselves_and_differ_from_their_base():

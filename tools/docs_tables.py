@@ -203,8 +203,13 @@ def choosing() -> str:
 
 
 GALLERY = (  # (sweep folder under docs/data, setting, label, figure name)
-    ("where_users_fly/street_calm", "baseline", "`robust_street` (the default)",
-     "failure_robust_street"),
+    ("where_users_fly/wp15_calm", "baseline", "`robust_waypoint` (the default)",
+     "failure_robust_waypoint"),
+    ("where_users_fly/wp15_default_mission", "baseline",
+     "`robust_waypoint`, `sim3d fly`'s mission", "failure_robust_waypoint_default_mission"),
+    ("where_users_fly/wp15_old_town", "baseline", "`robust_waypoint`, old_town",
+     "failure_robust_waypoint_old_town"),
+    ("where_users_fly/street_calm", "baseline", "`robust_street`", "failure_robust_street"),
     ("where_users_fly/street_default_mission", "baseline",
      "`robust_street`, `sim3d fly`'s mission", "failure_robust_street_default_mission"),
     ("where_users_fly/street_narrow", "baseline", "`robust_street`, narrow",
@@ -364,12 +369,12 @@ def headline() -> str:
     )
 
 
-# The default law's rows (robust_street: robust_lead + d_safe_street_fraction 0.86, flown so),
-# per distribution: (folder under where_users_fly, setting or "*" for all its rows); and those
-# of robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), the default before it.
-DEFAULT_PRESET = "robust_street"
+# The default law's rows (robust_waypoint: robust_street + d_safe_waypoint_margin_m 15, flown
+# so), per distribution: (folder under where_users_fly, setting or "*" for all its rows); and
+# those of robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), two defaults before it.
+DEFAULT_PRESET = "robust_waypoint"
 DEFAULT_LAW = {
-    name: (f"street_{name}", "*")
+    name: (f"wp15_{name}", "*")
     for name in (
         "calm", "default_mission", "wind_5", "wind_7", "irregular", "dense", "narrow", "old_town"
     )

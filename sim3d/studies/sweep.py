@@ -70,6 +70,8 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_turn_lead": (("controller.pan_turn_lead_s", 0.0),),
     # robust_street's one, back to robust_lead's (docs/variants.md, "A D_safe that follows ...")
     "no_street_d_safe": (("controller.d_safe_street_fraction", 0.0),),
+    # robust_waypoint's one, back to robust_street's (docs/variants.md, "A D_safe that knows ...")
+    "no_waypoint_d_safe": (("controller.d_safe_waypoint_margin_m", 0.0),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
