@@ -11,6 +11,7 @@ alpha, roll and pitch, so the horizontal distance is ``D * horizontal_scale(...)
 from __future__ import annotations
 
 import math
+from collections import deque
 
 LEFT = -1
 RIGHT = 1
@@ -18,6 +19,13 @@ INF = math.inf
 # The closing-only variant: an obstacle counts when it closes faster than this (m/s), well
 # above the rate's noise (about 0.5 m/s at q = 20, controllers/config.py FilterConfig).
 CLOSING_MIN_MPS = 1.0
+# The roof variant: a return that has held its depth below the aircraft within ROOF_TOL_M for
+# ROOF_WINDOW_S is a surface the beam slides over (a roof, level ground), whatever the roll
+# does to its horizontal distance. A wall's hit depth moves: with the beams 25 degrees down a
+# wall closing at 2.6 m/s or faster moves it by more than ROOF_TOL_M in ROOF_WINDOW_S
+# (0.466 m of depth per metre closed), well above the reading's 0.1 m noise.
+ROOF_WINDOW_S = 0.5
+ROOF_TOL_M = 0.6
 
 
 def body_hit_point(
@@ -104,7 +112,9 @@ class BeamConditioner:
     rate of approach m/s, E m, PID input m); the obstacle distance is D_ned, or inf for no
     obstacle or a ground return. Switches: `transform_enabled` False uses the range as if
     level (the paper's 2D simplification: D_ned = range, times the cosine of a mount
-    depression if any; z_h = 0, no ground rejection);
+    depression if any; z_h = 0, no ground rejection); `roof_margin_m` > 0, the roof variant: a
+    hit at least that far below the aircraft that holds its depth (`ROOF_WINDOW_S`) is no
+    obstacle either (`roof` says so; `raw_range_m`, the tick's last reading, feeds the test);
     `attitude_rate_term` adds D * d(scale)/dt to the rate, so the rate of D_ned is that of the
     horizontal distance, not of the slant range that the beam's tilt also changes. `pan_rad`
     is the pan mount's reported angle (0: the paper's body-fixed beams).
@@ -123,6 +133,7 @@ class BeamConditioner:
         rate_horizon_m: float = INF,
         depression_rad: float = 0.0,
         closing_only_m: float = 0.0,
+        roof_margin_m: float = 0.0,
     ) -> None:
         if side not in (LEFT, RIGHT):
             raise ValueError(f"side = {side!r}: expected LEFT (-1) or RIGHT (+1)")
@@ -137,12 +148,28 @@ class BeamConditioner:
         self.rate_horizon_m = rate_horizon_m
         self.depression_rad = depression_rad
         self.closing_only_m = closing_only_m
+        self.roof_margin_m = roof_margin_m
         self._pan_rad = 0.0
         self._x_b, self._y_b, self._z_b = body_hit_point(1.0, alpha_rad, side, depression_rad)
         self.reset()
 
     def reset(self) -> None:
         self._scale_prev: float | None = None
+        self._depths: deque[float] = deque()  # the roof variant's raw hit depths, m
+        self.roof = False  # the last tick's hit was a roof (the roof variant)
+
+    def _holds_depth(self, raw_depth_m: float, depth_m: float, dt_s: float) -> bool:
+        """The roof variant: the last ROOF_WINDOW_S of raw hit depths (this tick's included)
+        lie within ROOF_TOL_M of each other and of `depth_m`, at least roof_margin_m down."""
+        window = self._depths
+        window.append(raw_depth_m)
+        ticks = max(1, round(ROOF_WINDOW_S / dt_s)) if dt_s > 0.0 else 1
+        while len(window) > ticks:
+            window.popleft()
+        if len(window) < ticks or not depth_m >= self.roof_margin_m:
+            return False
+        low, high = min(window), max(window)  # NaN (no return) fails both tests below
+        return high - low <= ROOF_TOL_M and low - ROOF_TOL_M <= depth_m <= high + ROOF_TOL_M
 
     def condition(
         self,
@@ -153,6 +180,7 @@ class BeamConditioner:
         height_agl_m: float,
         dt_s: float,
         pan_rad: float = 0.0,
+        raw_range_m: float = math.nan,
     ) -> tuple[float, float, float, float, bool, float, float, float, float]:
         if pan_rad != self._pan_rad:  # the pan mount turned the beam: eq. 2's unit vector
             self._pan_rad = pan_rad
@@ -165,6 +193,10 @@ class BeamConditioner:
         else:
             ux, uy, uz, scale = self._x_b, self._y_b, 0.0, math.hypot(self._x_b, self._y_b)
         scale_prev, self._scale_prev = self._scale_prev, scale
+        roof = self.roof_margin_m > 0.0 and self.transform_enabled
+        if roof:  # every tick, so the window is the last ROOF_WINDOW_S
+            roof = self._holds_depth(uz * raw_range_m, uz * range_m, dt_s)
+        self.roof = roof
         if range_m == INF:
             return INF, INF, math.nan, INF, False, INF, 0.0, 0.0, 0.0
         x_h, y_h, z_h = ux * range_m, uy * range_m, uz * range_m
@@ -172,8 +204,8 @@ class BeamConditioner:
         ground = self.transform_enabled and is_ground_return(
             z_h, height_agl_m, self.ground_margin_m
         )
-        if ground:
-            return x_h, y_h, z_h, d_ned, True, INF, 0.0, 0.0, 0.0
+        if ground or roof:  # neither is an obstacle; `self.roof` tells them apart
+            return x_h, y_h, z_h, d_ned, ground, INF, 0.0, 0.0, 0.0
         rate = scale * range_rate_mps
         if self.attitude_rate_term and scale_prev is not None and dt_s > 0.0:
             rate += range_m * (scale - scale_prev) / dt_s

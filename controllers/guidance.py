@@ -51,6 +51,7 @@ class BeamSignals:
     pid_input_m: float  # E + w * kept rate (<= 0)
     pid_output_rad: float  # this side's PID output (signed roll)
     status: BeamStatus = BeamStatus.OK  # the health monitor's verdict (controllers/health.py)
+    roof: bool = False  # the roof variant: a surface below that the beam slides over, no obstacle
 
 
 @dataclass(frozen=True, slots=True)
@@ -100,6 +101,7 @@ class GuidanceLaw:
                 cfg.rate_horizon_m,
                 math.radians(cfg.depression_deg),
                 cfg.closing_only_m,
+                cfg.roof_margin_m,
             )
             for side in (LEFT, RIGHT)
         )
@@ -242,7 +244,7 @@ class GuidanceLaw:
         ):
             r, rate = f.range_m, f.rate_mps
             x_h, y_h, z_h, d_ned, ground, obst, d_rate, e, u_in = cond.condition(
-                r, rate, roll_rad, pitch_rad, height_agl_m, dt_s, pan_rad
+                r, rate, roll_rad, pitch_rad, height_agl_m, dt_s, pan_rad, f.last_raw_m
             )
             u = pid.step(u_in, dt_s)
             beams.append(
@@ -261,6 +263,7 @@ class GuidanceLaw:
                     u_in,
                     u,
                     st,
+                    cond.roof,
                 )
             )
         left, right = beams
@@ -270,7 +273,8 @@ class GuidanceLaw:
             next_d_safe_m = self._street.update(
                 self._clock_s or 0.0,
                 tuple(
-                    (b.x_level_m, b.y_level_m) if b.obstacle_m < math.inf else (math.inf,) * 2
+                    (b.x_level_m, b.y_level_m) if b.obstacle_m < math.inf or b.roof
+                    else (math.inf,) * 2
                     for b in (left, right)
                 ),
                 north, east, heading_rad, heading_rad if course_rad is None else course_rad,
