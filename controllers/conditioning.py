@@ -168,7 +168,9 @@ class BeamConditioner:
             window.popleft()
         if len(window) < ticks or not depth_m >= self.roof_margin_m:
             return False
-        low, high = min(window), max(window)  # NaN (no return) fails both tests below
+        if math.isnan(sum(window)):  # a pulse without a return: the depth is not known to hold
+            return False
+        low, high = min(window), max(window)
         return high - low <= ROOF_TOL_M and low - ROOF_TOL_M <= depth_m <= high + ROOF_TOL_M
 
     def condition(
