@@ -20,10 +20,10 @@ INF = math.inf
 # above the rate's noise (about 0.5 m/s at q = 20, controllers/config.py FilterConfig).
 CLOSING_MIN_MPS = 1.0
 # The roof variant: a return that has held its depth below the aircraft within ROOF_TOL_M for
-# ROOF_WINDOW_S is a surface the beam slides over (a roof, level ground), whatever the roll
-# does to its horizontal distance. A wall's hit depth moves: with the beams 25 degrees down a
-# wall closing at 2.6 m/s or faster moves it by more than ROOF_TOL_M in ROOF_WINDOW_S
-# (0.466 m of depth per metre closed), well above the reading's 0.1 m noise.
+# ROOF_WINDOW_S is a flat surface the beam slides over (a roof), whatever the roll does to its
+# horizontal distance. A wall's hit depth moves: with the beams 25 degrees down a wall closing
+# at 2.6 m/s or faster moves it by more than ROOF_TOL_M in ROOF_WINDOW_S (0.466 m of depth per
+# metre closed), well above the reading's 0.1 m noise.
 ROOF_WINDOW_S = 0.5
 ROOF_TOL_M = 0.6
 
@@ -113,8 +113,12 @@ class BeamConditioner:
     obstacle or a ground return. Switches: `transform_enabled` False uses the range as if
     level (the paper's 2D simplification: D_ned = range, times the cosine of a mount
     depression if any; z_h = 0, no ground rejection); `roof_margin_m` > 0, the roof variant: a
-    hit at least that far below the aircraft that holds its depth (`ROOF_WINDOW_S`) is no
-    obstacle either (`roof` says so; `raw_range_m`, the tick's last reading, feeds the test);
+    hit at least that far below the aircraft that holds its depth (`ROOF_WINDOW_S`) is a roof
+    (`roof` says so; `raw_range_m`, the tick's last reading, feeds the test): its obstacle
+    distance is where the beams meet it wings level, depth / tan(depression), not closing. A
+    tilted beam's hit on a flat roof moves with the roll (rolling toward a side brings that
+    side's hit in), a phantom wall that reverses every committed turn over a low block; the
+    roof stays an obstacle, as what stands beyond it is hidden from the beam;
     `attitude_rate_term` adds D * d(scale)/dt to the rate, so the rate of D_ned is that of the
     horizontal distance, not of the slant range that the beam's tilt also changes. `pan_rad`
     is the pan mount's reported angle (0: the paper's body-fixed beams).
@@ -206,15 +210,25 @@ class BeamConditioner:
         ground = self.transform_enabled and is_ground_return(
             z_h, height_agl_m, self.ground_margin_m
         )
-        if ground or roof:  # neither is an obstacle; `self.roof` tells them apart
-            return x_h, y_h, z_h, d_ned, ground, INF, 0.0, 0.0, 0.0
-        rate = scale * range_rate_mps
-        if self.attitude_rate_term and scale_prev is not None and dt_s > 0.0:
-            rate += range_m * (scale - scale_prev) / dt_s
-        e, rate_kept = saturate(d_ned, rate, self.d_safe_m, self.rate_deadband_mps)
-        if d_ned >= self.closing_only_m > 0.0 and rate > -CLOSING_MIN_MPS:
+        if ground:
+            return x_h, y_h, z_h, d_ned, True, INF, 0.0, 0.0, 0.0
+        if roof:  # variant: where the beam meets the roof wings level, and not closing
+            obstacle_m, rate = self._roof_distance_m(z_h), 0.0
+        else:
+            obstacle_m, rate = d_ned, scale * range_rate_mps
+            if self.attitude_rate_term and scale_prev is not None and dt_s > 0.0:
+                rate += range_m * (scale - scale_prev) / dt_s
+        e, rate_kept = saturate(obstacle_m, rate, self.d_safe_m, self.rate_deadband_mps)
+        if obstacle_m >= self.closing_only_m > 0.0 and rate > -CLOSING_MIN_MPS:
             e = 0.0  # variant: beyond closing_only_m a wall that does not close (a street's side)
-        if d_ned >= self.rate_horizon_m:  # variant: a far obstacle's closing rate is ignored
+        if obstacle_m >= self.rate_horizon_m:  # variant: a far obstacle's closing rate is ignored
             rate_kept = 0.0
         u_in = pid_input(e, rate_kept, self.rate_weight_s)
-        return x_h, y_h, z_h, d_ned, False, d_ned, rate, e, u_in
+        return x_h, y_h, z_h, d_ned, False, obstacle_m, rate, e, u_in
+
+    def _roof_distance_m(self, depth_m: float) -> float:
+        """The roof variant: how far ahead a beam at the mount's depression, wings level, meets
+        a roof `depth_m` below: depth / tan(depression); never, for level beams."""
+        if self.depression_rad <= 0.0:
+            return INF
+        return depth_m / math.tan(self.depression_rad)

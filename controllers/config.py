@@ -196,9 +196,9 @@ class GuidanceConfig:
     # street's side wall seen by the side beam, a kerbside tree the beam slides along) is no
     # threat; it counts again once it closes faster than 1 m/s or comes nearer. 0 = off.
     closing_only_m: float = 0.0
-    # Truly 3D returns: a hit at least this far (m) below the aircraft whose depth holds (a
-    # roof, level ground the beam slides over, whatever the roll does to its horizontal
-    # distance; controllers/conditioning.py ROOF_WINDOW_S) is no obstacle. 0 = off.
+    # Truly 3D returns: a hit at least this far (m) below the aircraft whose depth holds is a
+    # flat roof (controllers/conditioning.py ROOF_WINDOW_S); it counts where the beams meet it
+    # wings level, not closing, not where the roll has put the hit. 0 = off.
     roof_margin_m: float = 0.0
     # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).

@@ -51,7 +51,7 @@ class BeamSignals:
     pid_input_m: float  # E + w * kept rate (<= 0)
     pid_output_rad: float  # this side's PID output (signed roll)
     status: BeamStatus = BeamStatus.OK  # the health monitor's verdict (controllers/health.py)
-    roof: bool = False  # the roof variant: a surface below that the beam slides over, no obstacle
+    roof: bool = False  # the roof variant: a flat roof below, counted where a level beam meets it
 
 
 @dataclass(frozen=True, slots=True)
@@ -273,8 +273,7 @@ class GuidanceLaw:
             next_d_safe_m = self._street.update(
                 self._clock_s or 0.0,
                 tuple(
-                    (b.x_level_m, b.y_level_m) if b.obstacle_m < math.inf or b.roof
-                    else (math.inf,) * 2
+                    (b.x_level_m, b.y_level_m) if b.obstacle_m < math.inf else (math.inf,) * 2
                     for b in (left, right)
                 ),
                 north, east, heading_rad, heading_rad if course_rad is None else course_rad,

@@ -178,31 +178,36 @@ def _depth_per_range(side: int, roll_rad: float) -> float:
 def _fly_over(beam, depth_at, roll_at, ticks: int = 60):
     """Feed `ticks` ticks of a surface whose hit depth below the aircraft is depth_at(t), the
     aircraft rolling roll_at(t); the range is what the beam reads at that depth and roll."""
-    outs, roofs = [], []
+    outs, roofs, r_prev = [], [], None
     for i in range(ticks):
         t = i * DT
         roll = roll_at(t)
         r = depth_at(t) / _depth_per_range(beam.side, roll)
-        outs.append(beam.condition(r, 0.0, roll, 0.0, 30.0, DT, raw_range_m=r))
+        rate = 0.0 if r_prev is None else (r - r_prev) / DT  # the filter's range rate
+        outs.append(beam.condition(r, rate, roll, 0.0, 30.0, DT, raw_range_m=r))
         roofs.append(beam.roof)
+        r_prev = r
     return outs, roofs
 
 
-def test_a_roof_below_is_no_obstacle_however_the_roll_moves_its_hit():
-    """A flat roof 12.4 m below (old grid_a run 190): rolling +-30 deg swings the right beam's
-    hit between 20 and 46 m ahead, a phantom wall that moves with the roll. With the roof
-    variant, once its depth has held for ROOF_WINDOW_S (25 ticks), it is no obstacle."""
+def test_a_roof_below_stays_where_a_level_beam_meets_it_however_the_roll_moves_its_hit():
+    """A flat roof 12.4 m below (grid_a run 190 of the calm sweep): rolling +-30 deg swings
+    the right beam's hit between 20 and 46 m ahead, a phantom wall that moves with the roll.
+    With the roof variant, once its depth has held for ROOF_WINDOW_S (25 ticks), the roof is
+    an obstacle 12.4 / tan(25 deg) = 26.6 m ahead, not closing, whatever the roll."""
     roll_at = lambda t: math.radians(30.0) * math.sin(2.0 * math.pi * t)  # noqa: E731
     on = make(depression_rad=DEP, roof_margin_m=5.0)
     outs, roofs = _fly_over(on, lambda t: 12.4, roll_at)
     horizontal = [o[3] for o in outs]
     assert max(horizontal) - min(horizontal) > 20.0  # the phantom's swing
     assert not any(roofs[:24]) and all(roofs[24:])  # the window fills on the 25th tick
-    assert all(o[5] == math.inf and o[-1] == 0.0 and not o[4] for o in outs[24:])
+    level_m = 12.4 / math.tan(DEP)
+    for o in outs[24:]:
+        assert o[5] == pytest.approx(level_m) and o[6] == 0.0 and not o[4]
+        assert o[7] == pytest.approx(level_m - 50.0) and o[8] == pytest.approx(level_m - 50.0)
     off = make(depression_rad=DEP)
     outs, roofs = _fly_over(off, lambda t: 12.4, roll_at)
-    assert not any(roofs) and all(o[5] < math.inf for o in outs)
-    assert min(o[-1] for o in outs) < -10.0  # the paper's law steers from the phantom
+    assert not any(roofs) and [o[5] for o in outs] == horizontal  # the paper's law: the phantom
 
 
 @pytest.mark.parametrize(("closing_mps", "roof"), [(10.0, False), (3.0, False), (2.0, True)])
@@ -210,21 +215,18 @@ def test_a_wall_that_closes_moves_its_hit_depth_and_stays_an_obstacle(closing_mp
     """A wall met at 40 m, level flight: the hit depth is h tan(25 deg), 18.7 m falling at
     0.466 m per metre closed. Closing at 3 m/s or more it falls by more than ROOF_TOL_M in
     ROOF_WINDOW_S: an obstacle. At 2 m/s (a wall 11.5 deg off the track) it passes as a
-    surface the beam slides along until it is within 5 m of the aircraft's level."""
+    roof (not closing) until it is within 5 m of the aircraft's level."""
     beam = make(depression_rad=DEP, roof_margin_m=5.0)
-    depth_at = lambda t: (
-        (40.0 - closing_mps * t) * math.tan(DEP) * _depth_per_range(RIGHT, 0.0) / math.sin(DEP)
-    )  # noqa: E501, E731
-    outs, roofs = _fly_over(beam, depth_at, lambda t: 0.0)
+    outs, roofs = _fly_over(beam, lambda t: (40.0 - closing_mps * t) * math.tan(DEP), lambda t: 0.0)
     assert all(roofs[24:]) is roof and not any(roofs[24:]) is not roof
-    assert all((o[5] == math.inf) is roof for o in outs[24:])
+    assert all((o[6] == 0.0) is roof for o in outs[24:])  # a roof does not close
 
 
-def test_a_roof_nearer_than_the_margin_is_still_an_obstacle():
-    """4 m below with a 5 m margin: not safely below, an obstacle however steady."""
+def test_a_roof_nearer_than_the_margin_is_a_plain_obstacle():
+    """4 m below with a 5 m margin: not safely below, an obstacle at its hit as ever."""
     beam = make(depression_rad=DEP, roof_margin_m=5.0)
     outs, roofs = _fly_over(beam, lambda t: 4.0, lambda t: 0.0)
-    assert not any(roofs) and all(o[5] < math.inf for o in outs)
+    assert not any(roofs) and all(o[5] == o[3] for o in outs)
 
 
 def test_a_return_lost_in_the_window_is_no_roof():
