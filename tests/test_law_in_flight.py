@@ -1,0 +1,42 @@
+"""The law's variants in closed-loop flight, on the missions whose failures they were built for
+(JSBSim, the full pipeline; docs/variants.md)."""
+
+from __future__ import annotations
+
+import pytest
+
+from sim3d.config.scenario import Scenario, override
+from sim3d.loop import fly
+
+# grid_a, calm, run 190 of docs/data/where_users_fly/wp15_calm: a start 25 m short of a block
+# whose near half is a roof 12.4 m below the flight level and whose far half is taller.
+RUN_190 = {
+    "seed": 948894711,
+    "mission.start_north_m": 158.3615957029356,
+    "mission.start_east_m": 577.8261243156365,
+    "mission.heading_deg": 10.703116265510156,
+    "mission.altitude_m": 30.0,
+    "mission.waypoints": [[781.7555896092011, 695.6527590344841]],
+    "mission.time_limit_s": 12.0,
+}
+
+
+def _scenario(keys: dict) -> Scenario:
+    s = Scenario(city="grid_a")
+    for key, value in keys.items():
+        s = override(s, key, value, "test")
+    return s
+
+
+@pytest.mark.parametrize(("roof_margin_m", "outcome"), [(0.0, "collision"), (5.0, "timeout")])
+def test_the_roof_variant_flies_out_over_a_low_roof_the_default_weaves_into_a_wall(
+    roof_margin_m, outcome
+):
+    """Without it the roof's phantom swings with each bank and the committed turns reverse
+    over the roof (commit right, left, right, left) until a left turn meets the taller half,
+    at 6.75 s; with it the roof holds still 26.6 m ahead and the aircraft is flying at 12 s
+    (the whole mission reaches its goal after 64.3 s)."""
+    flight = fly(_scenario({**RUN_190, "controller.roof_margin_m": roof_margin_m}))
+    assert flight.result.outcome.value == outcome
+    if outcome == "collision":
+        assert flight.result.metrics.time_s == pytest.approx(6.75)
