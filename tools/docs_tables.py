@@ -640,6 +640,18 @@ def waypoint_d_safe() -> str:
     )
 
 
+# roof_margin_m = 5 on robust_waypoint, on the same missions.
+ROOF_COMPARE = tuple(
+    (label, wp15, "*", WHERE / wp15.name.replace("wp15_", "roof_"), "*")
+    for label, _street, _, wp15, _ in WAYPOINT_COMPARE
+)
+
+
+def roof() -> str:
+    """`roof_margin_m = 5` on top of `robust_waypoint`, on the same missions."""
+    return _paired_table(ROOF_COMPARE, "`robust_waypoint`", "+ `roof_margin_m = 5`", pooled="it")
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
