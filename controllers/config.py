@@ -381,6 +381,13 @@ acceptance radius plus 15 m, never below 25 m, so walls and roofs beyond a goal 
 the aircraft away from it. Measured on `robust_street`'s missions in the eight distributions
 of issue 18 (2,500 paired): ahead or even in each, old_town and narrow most."""
 
+ROBUST_ROOF = replace(ROBUST_WAYPOINT, roof_margin_m=5.0)
+"""`robust_waypoint` with its roofs where the beams meet them level (docs/variants.md, "A roof
+where the beams meet it level"): a return at least 5 m below the aircraft whose depth holds is
+a flat roof, counted depth / tan(25 deg) ahead and not closing, so a bank no longer moves it
+in and out and a committed turn over a low block no longer reverses. Measured on
+`robust_waypoint`'s missions in the eight distributions of issue 18."""
+
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
     "jsbsim_tuned": JSBSIM_TUNED,
@@ -390,6 +397,7 @@ PRESETS: dict[str, GuidanceConfig] = {
     "robust_lead": ROBUST_LEAD,
     "robust_street": ROBUST_STREET,
     "robust_waypoint": ROBUST_WAYPOINT,
+    "robust_roof": ROBUST_ROOF,
 }
 
 

@@ -60,6 +60,16 @@ def test_robust_waypoint_is_robust_street_with_the_measured_waypoint_margin():
     assert DEFAULT_CONTROLLER_PRESET == "robust_waypoint"
 
 
+def test_robust_roof_is_robust_waypoint_with_the_measured_roof_margin():
+    """docs/variants.md measured `robust_roof` as robust_waypoint + roof_margin_m = 5 (flown
+    that way): the preset must be exactly that."""
+    from dataclasses import asdict
+
+    roof, wp = asdict(PRESETS["robust_roof"]), asdict(PRESETS["robust_waypoint"])
+    assert {k for k in roof if roof[k] != wp[k]} == {"roof_margin_m"}
+    assert (roof["roof_margin_m"], wp["roof_margin_m"]) == (5.0, 0.0)
+
+
 def test_shipped_files_name_themselves_and_differ_from_their_base():
     for name in file_preset_names():
         config = resolve_controller_preset(name)

@@ -72,6 +72,8 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_street_d_safe": (("controller.d_safe_street_fraction", 0.0),),
     # robust_waypoint's one, back to robust_street's (docs/variants.md, "A D_safe that knows ...")
     "no_waypoint_d_safe": (("controller.d_safe_waypoint_margin_m", 0.0),),
+    # robust_roof's one, back to robust_waypoint's (docs/variants.md, "A roof where the ...")
+    "no_roof": (("controller.roof_margin_m", 0.0),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
