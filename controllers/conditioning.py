@@ -138,6 +138,7 @@ class BeamConditioner:
         depression_rad: float = 0.0,
         closing_only_m: float = 0.0,
         roof_margin_m: float = 0.0,
+        roof_min_swing_m: float = 0.0,
     ) -> None:
         if side not in (LEFT, RIGHT):
             raise ValueError(f"side = {side!r}: expected LEFT (-1) or RIGHT (+1)")
@@ -153,6 +154,7 @@ class BeamConditioner:
         self.depression_rad = depression_rad
         self.closing_only_m = closing_only_m
         self.roof_margin_m = roof_margin_m
+        self.roof_min_swing_m = roof_min_swing_m
         self._pan_rad = 0.0
         self._x_b, self._y_b, self._z_b = body_hit_point(1.0, alpha_rad, side, depression_rad)
         self.reset()
@@ -160,22 +162,31 @@ class BeamConditioner:
     def reset(self) -> None:
         self._scale_prev: float | None = None
         self._depths: deque[float] = deque()  # the roof variant's raw hit depths, m
+        self._reaches: deque[float] = deque()  # and their horizontal distances, m
         self.roof = False  # the last tick's hit was a roof (the roof variant)
 
-    def _holds_depth(self, raw_depth_m: float, depth_m: float, dt_s: float) -> bool:
+    def _holds_depth(
+        self, raw_depth_m: float, raw_reach_m: float, depth_m: float, dt_s: float
+    ) -> bool:
         """The roof variant: the last ROOF_WINDOW_S of raw hit depths (this tick's included)
-        lie within ROOF_TOL_M of each other and of `depth_m`, at least roof_margin_m down."""
-        window = self._depths
+        lie within ROOF_TOL_M of each other and of `depth_m`, at least roof_margin_m down; and
+        with `roof_min_swing_m`, their horizontal distances spread at least that much (the bank
+        moved the hit while its depth held: a roof, not a wall the beam slides along)."""
+        window, reaches = self._depths, self._reaches
         window.append(raw_depth_m)
+        reaches.append(raw_reach_m)
         ticks = max(1, round(ROOF_WINDOW_S / dt_s)) if dt_s > 0.0 else 1
         while len(window) > ticks:
             window.popleft()
+            reaches.popleft()
         if len(window) < ticks or not depth_m >= self.roof_margin_m:
             return False
         if math.isnan(sum(window)):  # a pulse without a return: the depth is not known to hold
             return False
         low, high = min(window), max(window)
-        return high - low <= ROOF_TOL_M and low - ROOF_TOL_M <= depth_m <= high + ROOF_TOL_M
+        if not (high - low <= ROOF_TOL_M and low - ROOF_TOL_M <= depth_m <= high + ROOF_TOL_M):
+            return False
+        return self.roof_min_swing_m <= 0.0 or max(reaches) - min(reaches) >= self.roof_min_swing_m
 
     def condition(
         self,
@@ -201,7 +212,7 @@ class BeamConditioner:
         scale_prev, self._scale_prev = self._scale_prev, scale
         roof = self.roof_margin_m > 0.0 and self.transform_enabled
         if roof:  # every tick, so the window is the last ROOF_WINDOW_S
-            roof = self._holds_depth(uz * raw_range_m, uz * range_m, dt_s)
+            roof = self._holds_depth(uz * raw_range_m, scale * raw_range_m, uz * range_m, dt_s)
         self.roof = roof
         if range_m == INF:
             return INF, INF, math.nan, INF, False, INF, 0.0, 0.0, 0.0

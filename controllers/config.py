@@ -200,6 +200,10 @@ class GuidanceConfig:
     # flat roof (controllers/conditioning.py ROOF_WINDOW_S); it counts where the beams meet it
     # wings level, not closing, not where the roll has put the hit. 0 = off.
     roof_margin_m: float = 0.0
+    # With roof_margin_m: a roof also needs its hit's horizontal distance to have spread this
+    # much (m) over the window while the depth held (the bank moved the hit: a roof, not a side
+    # wall the beam slides along in straight flight, whose depth holds too). 0 = not needed.
+    roof_min_swing_m: float = 0.0
     # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
     d_safe_turn_radii: float = 0.0
@@ -271,6 +275,7 @@ class GuidanceConfig:
             "d_safe_waypoint_margin_m",
             "closing_only_m",
             "roof_margin_m",
+            "roof_min_swing_m",
             "pan_deadband_deg",
             "pan_turn_lead_s",
         ):

@@ -102,6 +102,7 @@ class GuidanceLaw:
                 math.radians(cfg.depression_deg),
                 cfg.closing_only_m,
                 cfg.roof_margin_m,
+                cfg.roof_min_swing_m,
             )
             for side in (LEFT, RIGHT)
         )

@@ -237,3 +237,16 @@ def test_a_return_lost_in_the_window_is_no_roof():
         raw = math.nan if i == 30 else r
         beam.condition(r, 0.0, 0.0, 0.0, 30.0, DT, raw_range_m=raw)
         assert beam.roof is (24 <= i < 30)
+
+
+def test_with_a_minimum_swing_only_a_hit_the_bank_moves_is_a_roof():
+    """roof_min_swing_m = 2: the rolling roof (its hit swings 20-46 m) is a roof; the same roof
+    under a steady aircraft, or a side wall the beam slides along, holds its horizontal
+    distance too, and stays an obstacle at its hit."""
+    roll_at = lambda t: math.radians(30.0) * math.sin(2.0 * math.pi * t)  # noqa: E731
+    beam = make(depression_rad=DEP, roof_margin_m=5.0, roof_min_swing_m=2.0)
+    _, roofs = _fly_over(beam, lambda t: 12.4, roll_at)
+    assert all(roofs[24:])
+    steady = make(depression_rad=DEP, roof_margin_m=5.0, roof_min_swing_m=2.0)
+    outs, roofs = _fly_over(steady, lambda t: 12.4, lambda t: 0.0)
+    assert not any(roofs) and all(o[5] == o[3] for o in outs)
