@@ -898,6 +898,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "street_everywhere"): street_everywhere,
     ("docs/variants.md", "street_min_side"): street_min_side,
     ("docs/variants.md", "waypoint_d_safe"): waypoint_d_safe,
+    ("docs/variants.md", "roof"): roof,
 }
 
 
