@@ -652,6 +652,20 @@ def roof() -> str:
     return _paired_table(ROOF_COMPARE, "`robust_waypoint`", "+ `roof_margin_m = 5`", pooled="it")
 
 
+# roof_min_swing_m = 2 on robust_roof, on the same missions: the three distributions where
+# robust_roof gained or lost most.
+SWING_COMPARE = tuple(
+    (label, roof_rows, "*", WHERE / roof_rows.name.replace("roof_", "swing2_"), "*")
+    for label, _, _, roof_rows, _ in ROOF_COMPARE
+    if roof_rows.name in ("roof_calm", "roof_irregular", "roof_narrow")
+)
+
+
+def roof_swing() -> str:
+    """`roof_min_swing_m = 2` on top of `robust_roof`, on the same missions."""
+    return _paired_table(SWING_COMPARE, "`robust_roof`", "+ `roof_min_swing_m = 2`", pooled="it")
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -899,6 +913,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "street_min_side"): street_min_side,
     ("docs/variants.md", "waypoint_d_safe"): waypoint_d_safe,
     ("docs/variants.md", "roof"): roof,
+    ("docs/variants.md", "roof_swing"): roof_swing,
 }
 
 
