@@ -363,6 +363,12 @@ CASES = [
         "--mission city and --distance-m: the city's own mission has its own start and goal",
     ),
     (
+        "sweep-city-mission-and-keep-unreachable",
+        ["sweep", "--mission", "city", "--keep-unreachable", "--out", "sw"],
+        CONFIG,
+        "--mission city and --keep-unreachable: the city's own mission has its own start",
+    ),
+    (
         "sweep-renamed-param",
         ["sweep", "--param", "controller.bank_limit_rad=0.5,0.6", "--out", "sw"],
         UNKNOWN,

@@ -86,6 +86,13 @@ def add_parser(subparsers) -> None:
         help=f"free straight run ahead of the start (default: {d.runway_m:g}, clearance "
         f"{d.runway_clearance_m:g} m)",
     )
+    p.add_argument(
+        "--keep-unreachable",
+        action="store_const",
+        const=True,
+        help="keep start/goal pairs no law can fly (a dead end too narrow to turn in, a closed "
+        "courtyard; docs/sweeps.md), as sweeps drew them before the rule",
+    )
     p.add_argument("--scenario", type=Path, help="base scenario file (.toml)")
     p.add_argument("--resume", action="store_true", help="continue the sweep in DIR")
     p.add_argument("--force", action="store_true", help="start again over an existing DIR")
@@ -106,11 +113,11 @@ def plan_from_args(args: argparse.Namespace) -> SweepPlan:
     fixed = scenario_keys(args)
     params = tuple(parse_param(text) for text in args.param)
     ablations = tuple(check_ablation(a) for a in args.ablate)
-    d = MissionDraw()
     given = {name: getattr(args, name) for name in _DRAW_OPTIONS}
     draw = MissionDraw(
         args.mission,
-        *(getattr(d, name) if v is None else v for name, v in given.items()),
+        **{name: v for name, v in given.items() if v is not None and name != "keep_unreachable"},
+        refuse_unreachable=not args.keep_unreachable,
     )
     plan = SweepPlan(
         base, tuple(fixed), params, make_settings(params, ablations), args.runs, args.seed, draw
@@ -120,7 +127,7 @@ def plan_from_args(args: argparse.Namespace) -> SweepPlan:
     return plan
 
 
-_DRAW_OPTIONS = ("distance_m", "tolerance_m", "min_clearance_m", "runway_m")  # MissionDraw order
+_DRAW_OPTIONS = ("distance_m", "tolerance_m", "min_clearance_m", "runway_m", "keep_unreachable")
 
 
 def _refuse_conflicts(args: argparse.Namespace) -> None:

@@ -1,5 +1,6 @@
 """Where each run of a sweep (and each episode of sim3d.envs) flies: a start and a goal drawn
-from the run's seed, free of obstacles, a set distance apart, with a free runway toward the goal.
+from the run's seed, free of obstacles, a set distance apart, with a free runway toward the goal,
+and a path between them that the aircraft can fly (sim3d.cities.reachability).
 """
 
 from __future__ import annotations
@@ -11,11 +12,13 @@ from typing import Literal
 
 import numpy as np
 
+from sim3d.cities.reachability import ReachRule
 from sim3d.config.scenario import Scenario
 from sim3d.errors import ConfigError
 
 # The start/goal generator's stream, beside the loop's (seed_streams spawns from the same seed).
 _START_GOAL_STREAM = 0x5EED
+REACH_RULE = ReachRule()  # the aircraft's limits the draw's reachability rule assumes
 
 
 @dataclass(frozen=True)
@@ -36,6 +39,10 @@ class MissionDraw:
     # (radius about v^2 / (g tan 30 deg) = 18 m at 10 m/s), which would test the draw, not the law.
     runway_m: float = 60.0
     runway_clearance_m: float = 5.0
+    # Refuse a pair no law can fly (sim3d.cities.reachability: no path that turns no tighter
+    # than 10.2 m, 45 deg of bank at 10 m/s, from the start's heading to the goal's
+    # acceptance radius). False draws as before the rule (sweeps of issue 18's first sessions).
+    refuse_unreachable: bool = True
 
     def __post_init__(self) -> None:
         if self.source not in ("drawn", "city"):
@@ -67,7 +74,10 @@ def drawn_mission(
     altitude_m = scenario.mission.altitude_m
     if altitude_m is None:
         altitude_m = city.mission.altitude_m if city.mission is not None else 30.0
-    start, goal = draw_start_goal(city, seed, altitude_m, draw)
+    acceptance_m = scenario.mission.acceptance_radius_m
+    if acceptance_m is None:
+        acceptance_m = city.mission.acceptance_radius_m if city.mission is not None else 20.0
+    start, goal = draw_start_goal(city, seed, altitude_m, draw, acceptance_m)
     heading_deg = math.degrees(math.atan2(goal[1] - start[1], goal[0] - start[0])) % 360.0
     mission = dataclasses.replace(
         scenario.mission,
@@ -113,10 +123,17 @@ def _city_mission(scenario: Scenario, city, seed: int) -> tuple[Scenario, dict[s
 
 
 def draw_start_goal(
-    city, seed: int, altitude_m: float, draw: MissionDraw, max_tries: int = 200
+    city,
+    seed: int,
+    altitude_m: float,
+    draw: MissionDraw,
+    acceptance_radius_m: float = 20.0,
+    max_tries: int = 200,
 ) -> tuple[tuple[float, float], tuple[float, float]]:
-    """Run `seed`'s free start and goal (north_m, east_m) in `city`, with a free runway."""
+    """Run `seed`'s free start and goal (north_m, east_m) in `city`, with a free runway and,
+    if `draw.refuse_unreachable`, a flyable path to within `acceptance_radius_m` of the goal."""
     from sim3d.cities.mission import plan_index, random_start_goal
+    from sim3d.cities.reachability import Reach, mission_reach
     from sim3d.errors import MissionError
 
     rng = np.random.default_rng([seed, _START_GOAL_STREAM])
@@ -129,15 +146,43 @@ def draw_start_goal(
         )
         dn, de = goal[0] - start[0], goal[1] - start[1]
         norm = math.hypot(dn, de)
-        if all(
+        if not all(
             index.clearance(
                 start[0] + s * dn / norm, start[1] + s * de / norm, altitude_m
             ).distance_m
             >= d.runway_clearance_m
             for s in steps
         ):
+            continue
+        if not d.refuse_unreachable:
+            return start, goal
+        reach = mission_reach(
+            free_space(city, altitude_m),
+            start,
+            math.atan2(de, dn),
+            goal,
+            acceptance_radius_m,
+            REACH_RULE,
+        )
+        if reach not in (Reach.DISCONNECTED, Reach.TRAPPED):
             return start, goal
     raise MissionError(
-        f"no start/goal pair in {city.name!r} with a free {d.runway_m:g} m runway after "
-        f"{max_tries} tries: lower runway_m or min_clearance_m"
+        f"no start/goal pair in {city.name!r} with a free {d.runway_m:g} m runway"
+        f"{' and a flyable path' if d.refuse_unreachable else ''} after {max_tries} tries: lower "
+        "runway_m or min_clearance_m"
     )
+
+
+def free_space(city, altitude_m: float):
+    """The (cached: the last city and altitude) `FreeSpace` the draw's rule searches."""
+    from sim3d.cities.reachability import FreeSpace
+
+    key = (id(city), altitude_m)
+    cached = _FREE_SPACE.get(key)
+    if cached is None or cached[0] is not city:
+        _FREE_SPACE.clear()  # one city at a time is the common case; keep memory bounded
+        cached = _FREE_SPACE[key] = (city, FreeSpace(city, altitude_m, REACH_RULE))
+    return cached[1]
+
+
+_FREE_SPACE: dict = {}
