@@ -180,9 +180,11 @@ def mission_reach(
     goal_ne_m: tuple[float, float],
     acceptance_radius_m: float,
     rule: ReachRule,
+    visited: list[tuple[float, float]] | None = None,
 ) -> Reach:
     """Whether a path within `rule`'s limits leads from the start (position and heading) to
-    within `acceptance_radius_m` of the goal in `space`."""
+    within `acceptance_radius_m` of the goal in `space`. `visited`, if given, gets the
+    (north, east) of every state the last search reached (for figures)."""
     sn, se = start_ne_m
     gn, ge = goal_ne_m
     if not space.is_free(sn, se):
@@ -192,7 +194,7 @@ def mission_reach(
     goal_cells = _free_cells_near(space, gn, ge, acceptance_radius_m)
     if space.region(sn, se) not in {int(space.regions[ij]) for ij in goal_cells}:
         return Reach.DISCONNECTED
-    search = (space, sn, se, heading_rad, gn, ge, acceptance_radius_m)
+    search = (space, sn, se, heading_rad, gn, ge, acceptance_radius_m, visited)
     # Most missions: a search guided by the straight line finds the goal in a few hundred
     # expansions. Where a block stands between, the straight line leads into a pocket the
     # search would flood; guided by the distance through the streets it follows them.
@@ -200,6 +202,8 @@ def mission_reach(
     quick = _search(*search, lambda n, e: math.hypot(gn - n, ge - e), budget, rule)
     if quick is not Reach.UNDECIDED:
         return quick
+    if visited is not None:
+        visited.clear()
     to_goal_m = space.path_distances_m(goal_cells)
     lo, c = space._lo, space.cell_m
 
@@ -226,7 +230,7 @@ def _free_cells_near(
     return [(int(i) + i0, int(j) + j0) for i, j in zip(rows, cols, strict=True)]
 
 
-def _search(space, sn, se, heading_rad, gn, ge, radius_m, guide, budget, rule) -> Reach:
+def _search(space, sn, se, heading_rad, gn, ge, radius_m, visited, guide, budget, rule) -> Reach:
     """Greedy search from the start's state, expanding first the state `guide(north, east)`
     ranks lowest; REACHABLE, TRAPPED once every state is expanded, or UNDECIDED after
     `budget` expansions."""
@@ -262,6 +266,8 @@ def _search(space, sn, se, heading_rad, gn, ge, radius_m, guide, budget, rule) -
             if not seen[k]:
                 seen[k] = True
                 heapq.heappush(frontier, (guide(n1, e1), n1, e1, h1))
+                if visited is not None:
+                    visited.append((n1, e1))
     return Reach.TRAPPED if not frontier else Reach.UNDECIDED
 
 
