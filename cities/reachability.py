@@ -24,7 +24,8 @@ Two steps, cheapest first:
   exhausted in about its area times the headings.
 
 Frames: plan north/east metres (NED-style, as sim3d.cities.mission), heading from north toward
-east (radians). The grid's distances are good to one cell.
+east (radians). The grid's distances are good to one cell; an obstacle thinner than a cell
+(a lamp post) may cover no cell's centre and go unseen, which errs the permissive way.
 """
 
 from __future__ import annotations

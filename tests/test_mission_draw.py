@@ -60,7 +60,7 @@ def test_an_undecided_search_keeps_the_pair(cities, monkeypatch):
 
 def test_a_city_where_nothing_is_flyable_is_one_clear_error(cities, monkeypatch):
     monkeypatch.setattr("sim3d.cities.reachability.mission_reach", lambda *a, **k: Reach.TRAPPED)
-    with pytest.raises(MissionError, match="a flyable path after 200 tries"):
+    with pytest.raises(MissionError, match=r"a flyable path after 200 tries.*--keep-unreachable"):
         draw_start_goal(cities[2], 2, 30.0, MissionDraw())
 
 

@@ -169,7 +169,7 @@ def draw_start_goal(
     raise MissionError(
         f"no start/goal pair in {city.name!r} with a free {d.runway_m:g} m runway"
         f"{' and a flyable path' if d.refuse_unreachable else ''} after {max_tries} tries: lower "
-        "runway_m or min_clearance_m"
+        f"runway_m or min_clearance_m{' (or --keep-unreachable)' if d.refuse_unreachable else ''}"
     )
 
 
