@@ -369,6 +369,8 @@ def headline() -> str:
     )
 
 
+N500 = ("irregular",)  # distributions whose default-law rows are the N = 500 ones
+
 # The default law's rows (robust_waypoint: robust_street + d_safe_waypoint_margin_m 15, flown
 # so), per distribution: (folder under where_users_fly, setting or "*" for all its rows); and
 # those of robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), two defaults before it.
@@ -379,6 +381,9 @@ DEFAULT_LAW = {
         "calm", "default_mission", "wind_5", "wind_7", "irregular", "dense", "narrow", "old_town"
     )
 }  # fmt: skip
+# At the issue's N = 500 where the wp15 rows had 200: the same law (robust_waypoint), its first
+# 200 missions (50 a direction in wind) the wp15 rows' bit for bit, flown by a later commit.
+DEFAULT_LAW.update({name: (f"n500_{name}", "*") for name in N500})
 DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
@@ -740,7 +745,7 @@ TARGETS = (
     ("grid_a, 5 m/s wind from 4 directions x random headings, light turbulence", 95.0,
      "wind_5"),
     ("grid_a, 7 m/s steady wind, 4 directions x random headings", 90.0, "wind_7"),
-    ("irregular", 95.0, "irregular"),
+    ("irregular (N = 500)", 95.0, "irregular"),
     ("dense", 95.0, "dense"),
     ("narrow (25-30 m streets, 20-40 m blocks; N = 500)", 95.0, "narrow"),
     ("old town (18-22 m crooked streets, low houses; N = 500)", 95.0, "old_town"),
