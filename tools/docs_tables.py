@@ -369,7 +369,7 @@ def headline() -> str:
     )
 
 
-N500 = ("irregular",)  # distributions whose default-law rows are the N = 500 ones
+N500 = ("irregular", "wind_5")  # distributions whose default-law rows are the N = 500 ones
 
 # The default law's rows (robust_waypoint: robust_street + d_safe_waypoint_margin_m 15, flown
 # so), per distribution: (folder under where_users_fly, setting or "*" for all its rows); and
@@ -742,8 +742,8 @@ def families() -> str:
 TARGETS = (
     ("grid_a, calm, 600 m legs (N = 500)", 99.0, "calm"),
     ("`sim3d fly`'s mission over 200 grid_a seeds", 97.0, "default_mission"),
-    ("grid_a, 5 m/s wind from 4 directions x random headings, light turbulence", 95.0,
-     "wind_5"),
+    ("grid_a, 5 m/s wind from 4 directions x random headings, light turbulence (N = 500)",
+     95.0, "wind_5"),
     ("grid_a, 7 m/s steady wind, 4 directions x random headings", 90.0, "wind_7"),
     ("irregular (N = 500)", 95.0, "irregular"),
     ("dense", 95.0, "dense"),
