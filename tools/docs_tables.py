@@ -369,7 +369,7 @@ def headline() -> str:
     )
 
 
-N500 = ("irregular", "wind_5")  # distributions whose default-law rows are the N = 500 ones
+N500 = ("irregular", "wind_5", "dense")  # distributions whose default-law rows are the N = 500 ones
 
 # The default law's rows (robust_waypoint: robust_street + d_safe_waypoint_margin_m 15, flown
 # so), per distribution: (folder under where_users_fly, setting or "*" for all its rows); and
@@ -746,7 +746,7 @@ TARGETS = (
      95.0, "wind_5"),
     ("grid_a, 7 m/s steady wind, 4 directions x random headings", 90.0, "wind_7"),
     ("irregular (N = 500)", 95.0, "irregular"),
-    ("dense", 95.0, "dense"),
+    ("dense (N = 500)", 95.0, "dense"),
     ("narrow (25-30 m streets, 20-40 m blocks; N = 500)", 95.0, "narrow"),
     ("old town (18-22 m crooked streets, low houses; N = 500)", 95.0, "old_town"),
 )  # fmt: skip
