@@ -369,7 +369,8 @@ def headline() -> str:
     )
 
 
-N500 = ("irregular", "wind_5", "dense")  # distributions whose default-law rows are the N = 500 ones
+# Distributions whose default-law rows are the N = 500 ones (n500_*).
+N500 = ("irregular", "wind_5", "dense", "wind_7")
 
 # The default law's rows (robust_waypoint: robust_street + d_safe_waypoint_margin_m 15, flown
 # so), per distribution: (folder under where_users_fly, setting or "*" for all its rows); and
@@ -744,7 +745,7 @@ TARGETS = (
     ("`sim3d fly`'s mission over 200 grid_a seeds", 97.0, "default_mission"),
     ("grid_a, 5 m/s wind from 4 directions x random headings, light turbulence (N = 500)",
      95.0, "wind_5"),
-    ("grid_a, 7 m/s steady wind, 4 directions x random headings", 90.0, "wind_7"),
+    ("grid_a, 7 m/s steady wind, 4 directions x random headings (N = 500)", 90.0, "wind_7"),
     ("irregular (N = 500)", 95.0, "irregular"),
     ("dense (N = 500)", 95.0, "dense"),
     ("narrow (25-30 m streets, 20-40 m blocks; N = 500)", 95.0, "narrow"),
