@@ -415,6 +415,15 @@ def _rate(rows) -> str:
 WHERE_SWEEPS = ("default_mission", "wind_5_light", "wind_7")
 
 
+UNSEEN_SWEEPS = ("unseen_helsinki", "unseen_helsinki_10m", "unseen_grid_b")
+
+
+def unseen_families() -> str:
+    """The default law in city families it was never tuned or measured on."""
+    folders = [WHERE / name for name in UNSEEN_SWEEPS]
+    return "\n\n".join(study_report.table(f) for f in folders) + "\n\n" + _code_line(*folders)
+
+
 def where_users_fly() -> str:
     folders = [WHERE / name for name in WHERE_SWEEPS]
     tables = [study_report.table(f) for f in folders]
@@ -893,6 +902,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "gallery"): gallery,
     ("docs/variants.md", "tuning_map"): tuning_map,
     ("docs/variants.md", "where_users_fly"): where_users_fly,
+    ("docs/variants.md", "unseen_families"): unseen_families,
     ("docs/variants.md", "track_navigation"): track_navigation,
     ("docs/variants.md", "wide_v"): wide_v,
     ("docs/variants.md", "track_sensing"): track_sensing,
