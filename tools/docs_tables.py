@@ -413,21 +413,24 @@ def _rate(rows) -> str:
 
 
 WHERE_SWEEPS = ("default_mission", "wind_5_light", "wind_7")
-
-
 UNSEEN_SWEEPS = ("unseen_helsinki", "unseen_helsinki_10m", "unseen_grid_b")
+
+
+def _sweep_tables(names: tuple[str, ...]) -> str:
+    """Each named where_users_fly sweep's table, and the code that flew them."""
+    folders = [WHERE / name for name in names]
+    tables = [study_report.table(f) for f in folders]
+    return "\n\n".join(tables) + "\n\n" + _code_line(*folders)
+
+
+def where_users_fly() -> str:
+    """The first default law outside grid_a's calm 600 m missions (issue 18's baseline)."""
+    return _sweep_tables(WHERE_SWEEPS)
 
 
 def unseen_families() -> str:
     """The default law in city families it was never tuned or measured on."""
-    folders = [WHERE / name for name in UNSEEN_SWEEPS]
-    return "\n\n".join(study_report.table(f) for f in folders) + "\n\n" + _code_line(*folders)
-
-
-def where_users_fly() -> str:
-    folders = [WHERE / name for name in WHERE_SWEEPS]
-    tables = [study_report.table(f) for f in folders]
-    return "\n\n".join(tables) + "\n\n" + _code_line(*folders)
+    return _sweep_tables(UNSEEN_SWEEPS)
 
 
 def track_navigation() -> str:
