@@ -87,6 +87,8 @@ class FreeSpace:
         import shapely
         from scipy import ndimage  # only where missions are checked
 
+        from .mission import plan_index
+
         self.cell_m = c = rule.cell_m
         east_max, north_max = city.extent_m
         walled = city.wall_height_m > altitude_m - rule.height_margin_m
@@ -96,22 +98,19 @@ class FreeSpace:
             if walled
             else _WALL_PAD_CELLS + math.ceil((2.0 * rule.turn_radius_m + rule.clearance_m) / c)
         )
-        self._lo = -pad * c  # the grid's first cell centre, both axes
+        self.origin_m = -pad * c  # the grid's first cell centre, north and east
         n_north = math.ceil(north_max / c) + 2 * pad + 1
         n_east = math.ceil(east_max / c) + 2 * pad + 1
-        north = self._lo + c * np.arange(n_north)
-        east = self._lo + c * np.arange(n_east)
+        north = self.origin_m + c * np.arange(n_north)
+        east = self.origin_m + c * np.arange(n_east)
         blocked = np.zeros((n_north, n_east), dtype=bool)
         if walled:
             blocked[north < 0.0, :] = blocked[north > north_max, :] = True
             blocked[:, east < 0.0] = blocked[:, east > east_max] = True
+        # The obstacles as the mission checks know them (footprints, clutter reach discs).
+        index = plan_index(city)
         top_m = altitude_m - rule.height_margin_m
-        shapes = [b.footprint for b in city.buildings if b.height_m > top_m]
-        shapes += [
-            shapely.Point(k.east_m, k.north_m).buffer(k.radius_m, quad_segs=4)
-            for k in city.clutter
-            if k.height_m > top_m
-        ]
+        shapes = [s for s, h in zip(index.shapes, index.heights_m, strict=True) if h > top_m]
         for shape in shapes:
             e0, n0, e1, n1 = shape.bounds
             rows = np.flatnonzero((north >= n0 - c) & (north <= n1 + c))
@@ -158,8 +157,8 @@ class FreeSpace:
 
     def cell(self, north_m: float, east_m: float) -> tuple[int, int] | None:
         """The grid cell (row, column) of a point, None off the grid."""
-        i = round((north_m - self._lo) / self.cell_m)
-        j = round((east_m - self._lo) / self.cell_m)
+        i = round((north_m - self.origin_m) / self.cell_m)
+        j = round((east_m - self.origin_m) / self.cell_m)
         if 0 <= i < self.free.shape[0] and 0 <= j < self.free.shape[1]:
             return i, j
         return None
@@ -206,10 +205,9 @@ def mission_reach(
     if visited is not None:
         visited.clear()
     to_goal_m = space.path_distances_m(goal_cells)
-    lo, c = space._lo, space.cell_m
 
     def through_streets_m(n: float, e: float) -> float:
-        return float(to_goal_m[round((n - lo) / c), round((e - lo) / c)])
+        return float(to_goal_m[space.cell(n, e)])  # the search's states are free: on the grid
 
     return _search(*search, through_streets_m, rule.max_expansions, rule)
 
@@ -238,7 +236,7 @@ def _search(space, sn, se, heading_rad, gn, ge, radius_m, visited, guide, budget
     step, bins, p = rule.step_m, rule.heading_bins, rule.prune_cell_m
     turn = step / rule.turn_radius_m  # heading change of one arc (rad)
     bin_rad = 2.0 * math.pi / bins
-    lo = space._lo
+    lo = space.origin_m
     seen = np.zeros(
         (
             bins,
