@@ -161,6 +161,12 @@ class GuidanceConfig:
     # path closes at about the airspeed, a street's two side walls hardly at all while the
     # aircraft weaves between them (there, the sum centres). 0 = any closing.
     commit_closing_mps: float = 0.0
+    # The side walls' distances (controllers/street.py's traces, needs d_safe_street_fraction)
+    # in the commitment: commit_room_tiebreak breaks a tie toward the side with more room
+    # instead of the autopilot's wish; commit_min_room_m (m, 0 = off): never commit toward a
+    # side wall nearer than this while the other side has more room.
+    commit_room_tiebreak: bool = False
+    commit_min_room_m: float = 0.0
     # One side's PID alone acts and the waypoint autopilot asks for a harder turn the same
     # way, away from that obstacle: command the autopilot's roll (controllers/logic.py).
     # False = the paper (the PID's output).
@@ -268,6 +274,7 @@ class GuidanceConfig:
             "ground_margin_m",
             "commit_tie_m",
             "commit_closing_mps",
+            "commit_min_room_m",
             "return_delay_s",
             "d_safe_turn_radii",
             "d_safe_street_fraction",
@@ -304,6 +311,7 @@ class GuidanceConfig:
             "track_sensing",
             "track_navigation_shaped",
             "follow_agreeing_autopilot",
+            "commit_room_tiebreak",
         ):
             v = getattr(self, name)
             require(name, v, isinstance(v, bool), "true or false")

@@ -113,8 +113,9 @@ class GuidanceLaw:
             PID(cfg.avoidance_pid, sign=1.0, reset_on_zero=True),
         )
         self.logic = LogicController(
-            cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m, cfg.commit_closing_mps
-        )
+            cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m, cfg.commit_closing_mps,
+            cfg.commit_room_tiebreak, cfg.commit_min_room_m,
+        )  # fmt: skip
         self.health = BeamHealthMonitor(cfg.health)
         self._street = None
         if cfg.d_safe_street_fraction > 0.0:
@@ -291,6 +292,9 @@ class GuidanceLaw:
             for cond in self._conditioners:
                 cond.d_safe_m = next_d_safe_m
         phi_ap = self._govern_return(phi_ap, left, right, dt_s)
+        room = (math.inf, math.inf)
+        if self._street is not None and (cfg.commit_room_tiebreak or cfg.commit_min_room_m > 0.0):
+            room = self._street.side_room_m(self._clock_s or 0.0, north, east)
         cmd, mode = self.logic.command(
             left.pid_output_rad,
             right.pid_output_rad,
@@ -299,6 +303,7 @@ class GuidanceLaw:
             left.approach_rate_mps,
             right.approach_rate_mps,
             phi_ap,
+            *room,
         )
         if cfg.follow_agreeing_autopilot:
             cmd = follow_agreeing_autopilot(cmd, left.pid_output_rad, right.pid_output_rad, phi_ap)

@@ -103,11 +103,14 @@ class LogicController:
         bank_limit_rad: float,
         commit_tie_m: float = 2.0,
         commit_closing_mps: float = 0.0,
+        commit_room_tiebreak: bool = False,
+        commit_min_room_m: float = 0.0,
     ) -> None:
         if policy not in ("sum", "nearest", "commit"):
             raise ValueError(f"logic_policy = {policy!r}: expected 'sum', 'nearest' or 'commit'")
         self.policy, self.bank_limit_rad, self.commit_tie_m = policy, bank_limit_rad, commit_tie_m
         self.commit_closing_mps = commit_closing_mps  # both must close faster to commit
+        self.commit_room_tiebreak, self.commit_min_room_m = commit_room_tiebreak, commit_min_room_m
         self.reset()
 
     def reset(self) -> None:
@@ -122,6 +125,8 @@ class LogicController:
         rate_left_mps: float,
         rate_right_mps: float,
         phi_ap_rad: float,
+        room_left_m: float = float("inf"),
+        room_right_m: float = float("inf"),
     ) -> tuple[float, LogicMode]:
         if self.policy != "commit":
             return logic_command(
@@ -132,7 +137,9 @@ class LogicController:
         if left and right:
             closing = -self.commit_closing_mps
             if self._turn_sign == 0.0 and rate_left_mps < closing and rate_right_mps < closing:
-                self._turn_sign = self._choose(d_left_m, d_right_m, phi_ap_rad)
+                self._turn_sign = self._choose(
+                    d_left_m, d_right_m, phi_ap_rad, room_left_m, room_right_m
+                )
             if self._turn_sign != 0.0:
                 magnitude = max(abs(u_left_rad), abs(u_right_rad))
                 cmd = self._turn_sign * magnitude
@@ -150,11 +157,26 @@ class LogicController:
             return self._limit(u), mode
         return self._limit(u), (LogicMode.LEFT if left else LogicMode.RIGHT)
 
-    def _choose(self, d_left_m: float, d_right_m: float, phi_ap_rad: float) -> float:
+    def _choose(
+        self,
+        d_left_m: float,
+        d_right_m: float,
+        phi_ap_rad: float,
+        room_left_m: float = float("inf"),
+        room_right_m: float = float("inf"),
+    ) -> float:
+        floor = self.commit_min_room_m
+        if floor > 0.0:  # never into a side wall nearer than a turn needs, if the other has more
+            if room_left_m < floor and room_right_m > room_left_m:
+                return 1.0
+            if room_right_m < floor and room_left_m > room_right_m:
+                return -1.0
         if d_left_m < d_right_m - self.commit_tie_m:
             return 1.0  # the left obstacle is nearer: turn right
         if d_right_m < d_left_m - self.commit_tie_m:
             return -1.0
+        if self.commit_room_tiebreak and room_left_m != room_right_m:
+            return 1.0 if room_right_m > room_left_m else -1.0
         return -1.0 if phi_ap_rad < 0.0 else 1.0
 
     def _limit(self, cmd: float) -> float:

@@ -101,6 +101,20 @@ class StreetSafeDistance:
         self._side_m = [math.inf, math.inf]  # each side wall's distance from the aircraft
         self._side_t = [-math.inf, -math.inf]
         self._side_dir = [0.0, 0.0]  # each side wall's direction (rad from north, mod pi)
+        self._side_at = [(0.0, 0.0), (0.0, 0.0)]  # a point (north, east) of each side wall
+
+    def side_room_m(self, time_s: float, north_m: float, east_m: float) -> tuple[float, float]:
+        """Each side's room (m): the aircraft's distance from the side wall last traced on that
+        side within SIDE_HOLD_S, inf where none."""
+        room = []
+        for t, direction, (wn, we) in zip(self._side_t, self._side_dir, self._side_at, strict=True):
+            if time_s - t > SIDE_HOLD_S:
+                room.append(math.inf)
+                continue
+            room.append(
+                abs((north_m - wn) * math.sin(direction) - (east_m - we) * math.cos(direction))
+            )
+        return room[0], room[1]
 
     def update(
         self,
@@ -132,6 +146,7 @@ class StreetSafeDistance:
                 )
                 self._side_t[side] = time_s
                 self._side_dir[side] = direction
+                self._side_at[side] = (wn, we)
         left_dir, right_dir = self._side_dir
         parallel = abs(math.remainder(left_dir - right_dir, math.pi))
         known = all(time_s - t <= SIDE_HOLD_S for t in self._side_t)

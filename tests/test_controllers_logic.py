@@ -79,6 +79,41 @@ def test_commit_breaks_a_tie_toward_the_autopilots_wish(phi_ap, mode):
     assert c.command(0.2, -0.2, 30.0, 31.5, CLOSING, CLOSING, phi_ap)[1] is mode
 
 
+def test_commit_never_turns_into_a_side_wall_nearer_than_the_floor():
+    """commit_min_room_m = 16: the right obstacle is nearer (a left turn, as above), but the
+    left side wall stands 10 m away, inside a turn's room, and the right one 30 m: the
+    commitment goes right. Without the floor, or with the left wall 20 m away, it goes left;
+    with both walls inside the floor it goes to the roomier side."""
+    from sim3d.controllers.logic import LogicController
+
+    floor = LogicController("commit", LIM, commit_tie_m=2.0, commit_min_room_m=16.0)
+    args = (0.3, -0.1, 40.0, 22.0, CLOSING, CLOSING, AP)
+    assert floor.command(*args, 10.0, 30.0)[1] is M.COMMIT_RIGHT
+    assert _commit().command(*args, 10.0, 30.0)[1] is M.COMMIT_LEFT
+    floor.reset()
+    assert floor.command(*args, 20.0, 30.0)[1] is M.COMMIT_LEFT
+    floor.reset()
+    assert floor.command(*args, 10.0, math.inf)[1] is M.COMMIT_RIGHT  # unknown: room enough
+    floor.reset()
+    assert floor.command(*args, 12.0, 8.0)[1] is M.COMMIT_LEFT
+    floor.reset()  # the mirror image
+    assert floor.command(0.1, -0.3, 22.0, 40.0, CLOSING, CLOSING, AP, 30.0, 10.0)[1] is (
+        M.COMMIT_LEFT
+    )
+
+
+def test_commit_room_tiebreak_breaks_a_tie_toward_the_roomier_side():
+    from sim3d.controllers.logic import LogicController
+
+    tie = LogicController("commit", LIM, commit_tie_m=2.0, commit_room_tiebreak=True)
+    # 1.5 m apart (a tie); the autopilot wishes right, the right wall is the nearer.
+    assert tie.command(0.2, -0.2, 30.0, 31.5, CLOSING, CLOSING, 0.2, 26.0, 14.0)[1] is (
+        M.COMMIT_LEFT
+    )
+    tie.reset()  # no walls known: the autopilot's wish, as without the tiebreak
+    assert tie.command(0.2, -0.2, 30.0, 31.5, CLOSING, CLOSING, 0.2)[1] is M.COMMIT_RIGHT
+
+
 def test_commit_holds_its_side_until_the_other_side_alone_or_nothing_acts():
     c = _commit()
     assert c.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP)[1] is M.COMMIT_RIGHT

@@ -101,6 +101,19 @@ def test_d_safe_holds_across_a_junction_then_relaxes_back_in_open_ground():
     assert relaxed == pytest.approx(50.0, abs=0.1)
 
 
+def test_side_room_is_the_distance_to_each_traced_side_wall_while_it_is_held():
+    """Walls 9 m west and 18 m east: each side's room is its wall's distance from where the
+    aircraft is now (moved 4 m east: 13 and 14 m); unknown (inf) after SIDE_HOLD_S without a
+    side-wall trace, and before any."""
+    street = StreetSafeDistance(50.0, 0.86, 25.0, ALPHA)
+    assert street.side_room_m(0.0, 0.0, 0.0) == (math.inf, math.inf)
+    _fly_street(street, -9.0, 18.0, seconds=3.0)
+    t = 3.0 - DT
+    assert street.side_room_m(t, 30.0, 0.0) == pytest.approx((9.0, 18.0), abs=0.05)
+    assert street.side_room_m(t, 30.0, 4.0) == pytest.approx((13.0, 14.0), abs=0.05)
+    assert street.side_room_m(t + SIDE_HOLD_S + DT, 30.0, 0.0) == (math.inf, math.inf)
+
+
 def test_reset_forgets_the_street():
     street = StreetSafeDistance(50.0, 0.86, 25.0, ALPHA)
     _fly_street(street, -13.5, 13.5, seconds=5.0)
