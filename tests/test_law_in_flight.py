@@ -40,3 +40,15 @@ def test_the_roof_variant_flies_out_over_a_low_roof_the_default_weaves_into_a_wa
     assert flight.result.outcome.value == outcome
     if outcome == "collision":
         assert flight.result.metrics.time_s == pytest.approx(6.75)
+
+
+@pytest.mark.parametrize(("min_room_m", "outcome"), [(0.0, "collision"), (16.0, "timeout")])
+def test_the_room_floor_keeps_a_commitment_off_a_side_wall_a_turn_cannot_clear(min_room_m, outcome):
+    """The same start. At 2.5 s both beams close, the right obstacle the nearer (18 m against
+    50), and the left beam has traced a side wall 12.8 m away: without the floor the law
+    commits left, toward that wall, and meets the block at 6.75 s; with commit_min_room_m = 16
+    it commits right and is flying at 12 s (the whole mission reaches its goal at 65.3 s)."""
+    flight = fly(_scenario({**RUN_190, "controller.commit_min_room_m": min_room_m}))
+    assert flight.result.outcome.value == outcome
+    if outcome == "collision":
+        assert flight.result.metrics.time_s == pytest.approx(6.75)
