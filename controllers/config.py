@@ -167,6 +167,10 @@ class GuidanceConfig:
     # side wall nearer than this while the other side has more room.
     commit_room_tiebreak: bool = False
     commit_min_room_m: float = 0.0
+    # A crosswind in the commitment (s, 0 = off): the upwind side's obstacle counts the
+    # crosswind (GPS ground speed x sin of the shaped crab angle) times this farther, the drift
+    # a turn downwind takes over that long; about 2 s is a 90 degree turn at the bank limit.
+    commit_upwind_s: float = 0.0
     # One side's PID alone acts and the waypoint autopilot asks for a harder turn the same
     # way, away from that obstacle: command the autopilot's roll (controllers/logic.py).
     # False = the paper (the PID's output).
@@ -275,6 +279,7 @@ class GuidanceConfig:
             "commit_tie_m",
             "commit_closing_mps",
             "commit_min_room_m",
+            "commit_upwind_s",
             "return_delay_s",
             "d_safe_turn_radii",
             "d_safe_street_fraction",

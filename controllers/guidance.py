@@ -225,7 +225,7 @@ class GuidanceLaw:
         course_rad = _course(velocity_ned_mps)  # over the ground; None if unknown or too slow
         cfg = self.config
         shaped_nav = cfg.track_navigation and cfg.track_navigation_shaped
-        steer_rad, pan_cmd = heading_rad, 0.0
+        steer_rad, pan_cmd, shaped_crab = heading_rad, 0.0, 0.0
         if course_rad is not None and (cfg.track_sensing or shaped_nav):
             shaped_crab = self._shaped_crab(course_rad - heading_rad, dt_s)
             if cfg.track_sensing:
@@ -292,6 +292,12 @@ class GuidanceLaw:
             for cond in self._conditioners:
                 cond.d_safe_m = next_d_safe_m
         phi_ap = self._govern_return(phi_ap, left, right, dt_s)
+        # A crosswind carries a turn downwind: over commit_upwind_s of turning the drift is the
+        # crosswind times that, so the upwind side's obstacle counts that much farther.
+        upwind_m = 0.0
+        if cfg.commit_upwind_s > 0.0 and shaped_crab != 0.0 and velocity_ned_mps is not None:
+            ground_mps = math.hypot(float(velocity_ned_mps[0]), float(velocity_ned_mps[1]))
+            upwind_m = -ground_mps * math.sin(shaped_crab) * cfg.commit_upwind_s  # > 0: from right
         room = (math.inf, math.inf)
         if self._street is not None and (cfg.commit_room_tiebreak or cfg.commit_min_room_m > 0.0):
             room = self._street.side_room_m(self._clock_s or 0.0, north, east)
@@ -304,6 +310,7 @@ class GuidanceLaw:
             right.approach_rate_mps,
             phi_ap,
             *room,
+            upwind_m,
         )
         if cfg.follow_agreeing_autopilot:
             cmd = follow_agreeing_autopilot(cmd, left.pid_output_rad, right.pid_output_rad, phi_ap)

@@ -127,6 +127,7 @@ class LogicController:
         phi_ap_rad: float,
         room_left_m: float = float("inf"),
         room_right_m: float = float("inf"),
+        upwind_m: float = 0.0,
     ) -> tuple[float, LogicMode]:
         if self.policy != "commit":
             return logic_command(
@@ -138,7 +139,11 @@ class LogicController:
             closing = -self.commit_closing_mps
             if self._turn_sign == 0.0 and rate_left_mps < closing and rate_right_mps < closing:
                 self._turn_sign = self._choose(
-                    d_left_m, d_right_m, phi_ap_rad, room_left_m, room_right_m
+                    d_left_m + max(-upwind_m, 0.0),
+                    d_right_m + max(upwind_m, 0.0),
+                    phi_ap_rad,
+                    room_left_m,
+                    room_right_m,
                 )
             if self._turn_sign != 0.0:
                 magnitude = max(abs(u_left_rad), abs(u_right_rad))

@@ -114,6 +114,18 @@ def test_commit_room_tiebreak_breaks_a_tie_toward_the_roomier_side():
     assert tie.command(0.2, -0.2, 30.0, 31.5, CLOSING, CLOSING, 0.2)[1] is M.COMMIT_RIGHT
 
 
+@pytest.mark.parametrize(
+    ("upwind_m", "mode"),
+    [(0.0, M.COMMIT_LEFT), (10.0, M.COMMIT_RIGHT), (1.0, M.COMMIT_LEFT), (-10.0, M.COMMIT_LEFT)],
+)
+def test_commit_counts_the_upwind_sides_obstacle_farther(upwind_m, mode):
+    """The right obstacle 4 m nearer commits left in calm air. With the wind from the right
+    (upwind_m > 0) and 10 m of drift, the right one counts 40 m against 34: a right turn, into
+    the wind; 1 m of drift is not enough; a wind from the left leaves the left turn."""
+    c = _commit()
+    assert c.command(0.1, -0.3, 34.0, 30.0, CLOSING, CLOSING, AP, upwind_m=upwind_m)[1] is mode
+
+
 def test_commit_holds_its_side_until_the_other_side_alone_or_nothing_acts():
     c = _commit()
     assert c.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP)[1] is M.COMMIT_RIGHT

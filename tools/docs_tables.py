@@ -684,6 +684,36 @@ def roof_swing() -> str:
     return _paired_table(SWING_COMPARE, "`robust_roof`", "+ `roof_min_swing_m = 2`", pooled="it")
 
 
+# commit_min_room_m = 16 on robust_waypoint, on the default law's very missions (its N = 500
+# rows where they exist), in the eight distributions.
+ROOM_COMPARE = tuple(
+    (
+        label,
+        WHERE / f"{'n500' if name in N500 else 'wp15'}_{name}",
+        "*",
+        WHERE / f"room_{name}",
+        "*",
+    )
+    for label, name in (
+        ("grid_a, calm, one 600 m leg", "calm"),
+        ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", "default_mission"),
+        ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
+        ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
+        ("irregular, calm, 600 m", "irregular"),
+        ("dense, calm, 600 m", "dense"),
+        ("narrow, calm, 600 m", "narrow"),
+        ("old_town, calm, 600 m", "old_town"),
+    )
+)
+
+
+def commit_room() -> str:
+    """`commit_min_room_m = 16` on top of `robust_waypoint`, on the same missions."""
+    return _paired_table(
+        ROOM_COMPARE, "`robust_waypoint`", "+ `commit_min_room_m = 16`", pooled="it"
+    )
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -933,6 +963,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "waypoint_d_safe"): waypoint_d_safe,
     ("docs/variants.md", "roof"): roof,
     ("docs/variants.md", "roof_swing"): roof_swing,
+    ("docs/variants.md", "commit_room"): commit_room,
 }
 
 
