@@ -687,22 +687,9 @@ def roof_swing() -> str:
 # commit_min_room_m = 16 on robust_waypoint, on the default law's very missions (its N = 500
 # rows where they exist), in the eight distributions.
 ROOM_COMPARE = tuple(
-    (
-        label,
-        WHERE / f"{'n500' if name in N500 else 'wp15'}_{name}",
-        "*",
-        WHERE / f"room_{name}",
-        "*",
-    )
-    for label, name in (
-        ("grid_a, calm, one 600 m leg", "calm"),
-        ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", "default_mission"),
-        ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
-        ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
-        ("irregular, calm, 600 m", "irregular"),
-        ("dense, calm, 600 m", "dense"),
-        ("narrow, calm, 600 m", "narrow"),
-        ("old_town, calm, 600 m", "old_town"),
+    (label, WHERE / f"{'n500' if n in N500 else 'wp15'}_{n}", "*", WHERE / f"room_{n}", "*")
+    for label, n in (
+        (label, wp15.name.removeprefix("wp15_")) for label, _, _, wp15, _ in WAYPOINT_COMPARE
     )
 )
 
