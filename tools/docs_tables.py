@@ -685,12 +685,13 @@ def roof_swing() -> str:
 
 
 # commit_min_room_m = 16 on robust_waypoint, on the default law's very missions (its N = 500
-# rows where they exist), in the eight distributions.
+# rows), in the three distributions whose targets it misses.
 ROOM_COMPARE = tuple(
     (label, WHERE / f"{'n500' if n in N500 else 'wp15'}_{n}", "*", WHERE / f"room_{n}", "*")
     for label, n in (
         (label, wp15.name.removeprefix("wp15_")) for label, _, _, wp15, _ in WAYPOINT_COMPARE
     )
+    if n in ("calm", "wind_5", "irregular")
 )
 
 
