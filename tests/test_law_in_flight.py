@@ -52,3 +52,35 @@ def test_the_room_floor_keeps_a_commitment_off_a_side_wall_a_turn_cannot_clear(m
     assert flight.result.outcome.value == outcome
     if outcome == "collision":
         assert flight.result.metrics.time_s == pytest.approx(6.75)
+
+
+# grid_a, 5 m/s wind from the north with light turbulence, run 7 of
+# docs/data/where_users_fly/n500_wind_5: heading west-south-west, so the wind comes from the
+# right and carries every turn south.
+WIND_RUN_7 = {
+    "seed": 3112422837,
+    "wind.speed_mps": 5.0,
+    "wind.turbulence": "light",
+    "wind.from_deg": 0.0,
+    "mission.start_north_m": 775.5183161211253,
+    "mission.start_east_m": 780.7818232327143,
+    "mission.heading_deg": 246.22594156608722,
+    "mission.altitude_m": 30.0,
+    "mission.waypoints": [[524.0973454286826, 210.03443349862619]],
+    "mission.time_limit_s": 14.0,
+}
+
+
+@pytest.mark.parametrize(("upwind_s", "outcome"), [(0.0, "collision"), (2.0, "timeout")])
+def test_the_upwind_commitment_turns_into_the_wind_where_a_downwind_turn_meets_a_wall(
+    upwind_s, outcome
+):
+    """At 6.7 s both beams close, the right obstacle 5.9 m the nearer (43.8 m against 49.7):
+    the law commits left, downwind, and the wind carries the turn into a building at 10.4 s.
+    With commit_upwind_s = 2 the right side counts 12.2 m farther (the crosswind as the law
+    estimates it, 6.1 m/s, times 2 s), the commitment goes right, into the wind, and the
+    aircraft is flying at 14 s (the whole mission reaches its goal at 76.7 s)."""
+    flight = fly(_scenario({**WIND_RUN_7, "controller.commit_upwind_s": upwind_s}))
+    assert flight.result.outcome.value == outcome
+    if outcome == "collision":
+        assert flight.result.metrics.time_s == pytest.approx(10.4)
