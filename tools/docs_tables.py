@@ -702,6 +702,24 @@ def commit_room() -> str:
     )
 
 
+# commit_upwind_s = 2 on robust_waypoint, on the default law's N = 500 wind missions (calm
+# air's flights are the same: the shaped crab is zero there).
+UPWIND_COMPARE = tuple(
+    (label, WHERE / f"n500_{n}", "*", WHERE / f"up_{n}", "*")
+    for label, n in (
+        ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
+        ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
+    )
+)
+
+
+def commit_upwind() -> str:
+    """`commit_upwind_s = 2` on top of `robust_waypoint`, on the same wind missions."""
+    return _paired_table(
+        UPWIND_COMPARE, "`robust_waypoint`", "+ `commit_upwind_s = 2`", pooled="it"
+    )
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -952,6 +970,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "roof"): roof,
     ("docs/variants.md", "roof_swing"): roof_swing,
     ("docs/variants.md", "commit_room"): commit_room,
+    ("docs/variants.md", "commit_upwind"): commit_upwind,
 }
 
 
