@@ -320,6 +320,20 @@ class GuidanceConfig:
         ):
             v = getattr(self, name)
             require(name, v, isinstance(v, bool), "true or false")
+        # The room and the wind come from parts of the law that must be on, not silently absent.
+        needs_street = self.commit_min_room_m > 0.0 or self.commit_room_tiebreak is True
+        require(
+            "commit_min_room_m / commit_room_tiebreak",
+            (self.commit_min_room_m, self.commit_room_tiebreak),
+            not needs_street or self.d_safe_street_fraction > 0.0,
+            "off unless d_safe_street_fraction > 0 (the side walls come from its traces)",
+        )
+        require(
+            "commit_upwind_s",
+            self.commit_upwind_s,
+            self.commit_upwind_s == 0.0 or self.track_sensing or self.track_navigation_shaped,
+            "0 unless track_sensing or track_navigation_shaped (the crab angle comes from them)",
+        )
         for name, typ in (
             ("avoidance_pid", PIDConfig),
             ("heading_pid", PIDConfig),

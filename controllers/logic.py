@@ -23,6 +23,11 @@ yes         yes         ``commit``          a variant (docs/variants.md): while 
                                             not both closing (a canyon): u_L + u_R.
 ==========  ==========  ==================  ==========================================
 
+The commitment's side may also weigh what the beams ahead do not show (variants, off by
+default; docs/variants.md): the side walls' room beside the aircraft (`commit_min_room_m`,
+`commit_room_tiebreak`) and a crosswind's drift (`upwind_m`: the upwind side's obstacle
+counts that much farther).
+
 The result is limited to the bank limit. The default policy (`sum`) is provisional until the
 success rates of both are measured by a sweep over many cities.
 """

@@ -73,6 +73,17 @@ def wall_trace(hits: Sequence[tuple[float, float, float]]) -> tuple[float, float
     return 0.5 * math.atan2(2.0 * sne, snn - see), mn, me
 
 
+def _line_distance_m(
+    north_m: float, east_m: float, direction_rad: float, line_n_m: float, line_e_m: float
+) -> float:
+    """Perpendicular distance (m) from a point to the line through (line_n_m, line_e_m) in
+    `direction_rad` (from north)."""
+    return abs(
+        (north_m - line_n_m) * math.sin(direction_rad)
+        - (east_m - line_e_m) * math.cos(direction_rad)
+    )
+
+
 class StreetSafeDistance:
     """D_safe = `fraction` x W / (2 sin(alpha / 2)), W the street's width from the two side
     walls' traces, within [`floor_m`, `d_safe_m`]; the configured D_safe when W is unknown."""
@@ -111,9 +122,7 @@ class StreetSafeDistance:
             if time_s - t > SIDE_HOLD_S:
                 room.append(math.inf)
                 continue
-            room.append(
-                abs((north_m - wn) * math.sin(direction) - (east_m - we) * math.cos(direction))
-            )
+            room.append(_line_distance_m(north_m, east_m, direction, wn, we))
         return room[0], room[1]
 
     def update(
@@ -140,10 +149,7 @@ class StreetSafeDistance:
             direction, wn, we = wall
             off_track = math.remainder(direction - track_rad, math.pi)  # a line has no sense
             if abs(off_track) <= math.radians(SIDE_WALL_MAX_DEG):
-                # Perpendicular distance from the aircraft to the wall's line.
-                self._side_m[side] = abs(
-                    (north_m - wn) * math.sin(direction) - (east_m - we) * math.cos(direction)
-                )
+                self._side_m[side] = _line_distance_m(north_m, east_m, direction, wn, we)
                 self._side_t[side] = time_s
                 self._side_dir[side] = direction
                 self._side_at[side] = (wn, we)

@@ -111,6 +111,18 @@ CASES = [
     ),
     ("sensor-tilt-elsewhere", [*_FLY, "--controller.depression_deg", "60"], CONFIG, "(-45, 45)"),
     (
+        "room-without-street",
+        [*_FLY, "--controller_preset", "robust_lead", "--controller.commit_min_room_m", "16"],
+        CONFIG,
+        "off unless d_safe_street_fraction > 0",
+    ),
+    (
+        "upwind-without-crab",
+        [*_FLY, "--controller_preset", "robust_3d", "--controller.commit_upwind_s", "2"],
+        CONFIG,
+        "0 unless track_sensing or track_navigation_shaped",
+    ),
+    (
         "start-in-building",
         [*_FLY, "--mission.start_north_m", "115.9", "--mission.start_east_m", "355.5"],
         MISSION,
