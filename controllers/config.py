@@ -1,4 +1,4 @@
-"""Every parameter of the guidance law, in frozen dataclasses, and the named presets.
+"""Every parameter of the guidance law, in frozen dataclasses (the named presets: laws.py).
 
 The dataclasses are built either in code or from a TOML table by ``sim3d.tomlconfig`` (which
 checks keys and types); the range checks live in each ``__post_init__`` and raise
@@ -12,7 +12,7 @@ noise, so those are the project's choices, each justified at its field.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Literal
 
 from .health import HealthConfig
@@ -20,10 +20,6 @@ from .health import HealthConfig
 FilterKind = Literal["kalman", "lowpass"]
 KalmanImplementation = Literal["closed_form", "filterpy"]
 LogicPolicy = Literal["sum", "nearest", "commit"]
-
-
-class UnknownPresetError(ValueError):
-    """A preset name that is not registered. The simulator maps it to its UnknownNameError."""
 
 
 def require(name: str, value: object, ok: bool, expected: str) -> None:
@@ -342,103 +338,3 @@ class GuidanceConfig:
         ):
             v = getattr(self, name)
             require(name, v, isinstance(v, typ), f"a {typ.__name__}")
-
-
-PAPER = GuidanceConfig()
-"""The paper's values (alpha 40 deg, D_safe 50 m, V 10 m/s) and the project's documented
-choices where the paper gives none (gains, bank limit, filter noise): see docs/controllers.md."""
-
-JSBSIM_TUNED = replace(
-    PAPER,
-    # The paper's law with its parameters (D_safe 50 m, alpha 40 deg), gains tuned for the JSBSim
-    # Twin Star by grid search on grid_a training cities (seeds 1-6; docs/controllers.md):
-    # the avoidance PIDs' own limit is lifted so that under "sum" two saturated outputs no
-    # longer cancel (the logic's bank limit still bounds the command).
-    avoidance_pid=PIDConfig(kp=0.04, output_limit=1.5),
-    heading_pid=PIDConfig(kp=0.5, output_limit=math.radians(30.0)),
-    logic_policy="nearest",
-)
-"""The paper's law (no variant switched on), with gains tuned for the JSBSim airframe."""
-
-ROBUST = replace(
-    JSBSIM_TUNED,
-    logic_policy="commit",
-    rate_horizon_m=30.0,
-    return_delay_s=2.0,
-)
-"""The paper's law and parameters plus three variants (docs/variants.md): the commitment
-logic, a 30 m horizon on the rate of approach, and a 2 s wings-level hold before turning back
-to the waypoint."""
-
-ROBUST_3D = replace(
-    ROBUST,
-    # Measured on grid_a's first 100 unseen cities (docs/variants.md): 25 deg beat 10, 15, 20
-    # and 30; a 40 deg bank beat 30 and 35 (45 deg overshoots to 55); with the tilted beams
-    # the wings-level hold costs missions (0 s beat 1 and 2 s).
-    depression_deg=25.0,
-    bank_limit_deg=40.0,
-    return_delay_s=0.0,
-)
-"""`robust` plus what the third dimension offers (docs/variants.md): both beams pitched 25
-degrees down, so buildings lower than the flight altitude are obstacles rather than gaps into
-a block, and a 40 degree bank limit, whose 12 m turn radius fits a 40 m street. The default of
-`sim3d fly` until `robust_track`."""
-
-ROBUST_TRACK = replace(ROBUST_3D, track_navigation=True, track_sensing=True)
-"""`robust_3d` flown along the ground track (docs/variants.md, "Where users fly"): the waypoint
-autopilot steers the course over the ground, and the rangefinders' pan mount turns the V to the
-crab angle, so in wind the beams look where the aircraft goes rather than where its nose
-points; the pan follows the crab through a 1 s low-pass and a 5 degree deadband, so calm air's
-sideslip in turns leaves the beams on the nose. The default of `sim3d fly`: as good as
-`robust_3d` in calm air, far better in wind (measured, docs/variants.md)."""
-
-ROBUST_LEAD = replace(ROBUST_TRACK, pan_turn_lead_s=0.3)
-"""`robust_track` looking into its turns (docs/variants.md, "Look into the turn"): the pan mount
-leads the V by the turn 0.3 s ahead, g tan(roll) / V x 0.3 s toward the lower wing (10 degrees
-at a 30 degree bank, 14 at the 40 degree limit), so a turn toward the goal sees the corner it
-cuts. Ahead of `robust_track` in each of the eight distributions it was flown in
-(docs/variants.md); the default of `sim3d fly`."""
-
-ROBUST_STREET = replace(ROBUST_LEAD, d_safe_street_fraction=0.86)
-"""`robust_lead` with a D_safe that follows the street (docs/variants.md, "A D_safe that follows
-the street"): 0.86 of the side walls' range on the street's centre line, so the paper's 50 m
-in grid_a's 40 m streets and 34 m in a 27 m street, never below 25 m; the width comes from
-straight, parallel traces of the two beams' hits along the ground track (controllers/street.py).
-Measured on the same missions as `robust_lead` in the eight distributions of issue 18."""
-
-ROBUST_WAYPOINT = replace(ROBUST_STREET, d_safe_waypoint_margin_m=15.0)
-"""`robust_street` with a D_safe that knows the waypoint (docs/variants.md, "A D_safe that
-knows the waypoint"): within 55 m of a waypoint D_safe is at most its distance less the 20 m
-acceptance radius plus 15 m, never below 25 m, so walls and roofs beyond a goal no longer turn
-the aircraft away from it. Measured on `robust_street`'s missions in the eight distributions
-of issue 18 (2,500 paired): ahead or even in each, old_town and narrow most."""
-
-ROBUST_ROOF = replace(ROBUST_WAYPOINT, roof_margin_m=5.0)
-"""`robust_waypoint` with its roofs where the beams meet them level (docs/variants.md, "A roof
-where the beams meet it level"): a return at least 5 m below the aircraft whose depth holds is
-a flat roof, counted depth / tan(25 deg) ahead and not closing, so a bank no longer moves it
-in and out and a committed turn over a low block no longer reverses. Measured on
-`robust_waypoint`'s missions in the eight distributions of issue 18."""
-
-PRESETS: dict[str, GuidanceConfig] = {
-    "paper": PAPER,
-    "jsbsim_tuned": JSBSIM_TUNED,
-    "robust": ROBUST,
-    "robust_3d": ROBUST_3D,
-    "robust_track": ROBUST_TRACK,
-    "robust_lead": ROBUST_LEAD,
-    "robust_street": ROBUST_STREET,
-    "robust_waypoint": ROBUST_WAYPOINT,
-    "robust_roof": ROBUST_ROOF,
-}
-
-
-def preset(name: str) -> GuidanceConfig:
-    """The registered preset `name`; `UnknownPresetError` (a ValueError) lists the names."""
-    try:
-        return PRESETS[name]
-    except KeyError:
-        raise UnknownPresetError(
-            f"controller preset {name!r} is not registered; expected one of "
-            + ", ".join(sorted(PRESETS))
-        ) from None

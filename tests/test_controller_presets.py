@@ -10,7 +10,7 @@ from sim3d.config.controller_presets import (
     resolve_controller_preset,
     write_preset_file,
 )
-from sim3d.controllers.config import PRESETS
+from sim3d.controllers.laws import PRESETS
 from sim3d.errors import ConfigError, UnknownNameError
 
 

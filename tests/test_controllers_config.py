@@ -10,15 +10,8 @@ from pathlib import Path
 import pytest
 
 from sim3d.controllers import config as cc
-from sim3d.controllers.config import (
-    JSBSIM_TUNED,
-    PAPER,
-    FilterConfig,
-    GuidanceConfig,
-    PIDConfig,
-    UnknownPresetError,
-    preset,
-)
+from sim3d.controllers.config import FilterConfig, GuidanceConfig, PIDConfig
+from sim3d.controllers.laws import JSBSIM_TUNED, PAPER, UnknownPresetError, preset
 from sim3d.errors import ConfigError
 from sim3d.tomlconfig import from_mapping
 

@@ -8,8 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from sim3d.controllers.config import PAPER, FilterConfig, GuidanceConfig
+from sim3d.controllers.config import FilterConfig, GuidanceConfig
 from sim3d.controllers.guidance import GuidanceLaw, GuidanceOutput
+from sim3d.controllers.laws import PAPER
 from sim3d.controllers.logic import LogicMode
 from sim3d.frames import body_to_ned_matrix
 
@@ -167,7 +168,7 @@ def run_closing(law, left0_m, right0_m, rate_mps, n, t0=0.0, agl=30.0):
 def test_robust_3d_commits_away_from_the_nearer_wall_of_a_dead_end():
     """A dead end, both walls closing, the left one nearer: the default preset turns right
     (positive roll) and says so (COMMIT_RIGHT); mirrored, it turns left."""
-    from sim3d.controllers.config import preset
+    from sim3d.controllers.laws import preset
 
     out = run_closing(GuidanceLaw(preset("robust_3d"), FAR_WP), 32.0, 44.0, -8.0, 25)
     assert out.left.obstacle_m < out.right.obstacle_m < 50.0  # both inside D_safe
@@ -180,7 +181,7 @@ def test_the_rate_horizon_ignores_a_far_wall_closing_and_keeps_a_near_one():
     """rate_horizon_m = 30 (robust, robust_3d): inside D_safe but beyond 30 m, the PID sees the
     distance error only; nearer, the error plus the closing rate (the paper: both, at any
     range, so a wall far ahead woke both PIDs at once)."""
-    from sim3d.controllers.config import preset
+    from sim3d.controllers.laws import preset
 
     law = GuidanceLaw(preset("robust"), FAR_WP)
     far = run_closing(law, 45.0, math.nan, -6.0, 20).left  # 45 m -> 42.6 m, closing
@@ -199,7 +200,7 @@ def test_govern_return_flies_wings_level_for_the_return_delay_after_an_avoidance
     """`GuidanceLaw._govern_return`: robust's return_delay_s = 2. Once the wall on the left is
     gone, the autopilot (which wants a right turn to the east) is held at 0 roll for 2 s,
     then flies; with no delay (robust_3d) it flies at once."""
-    from sim3d.controllers.config import preset
+    from sim3d.controllers.laws import preset
 
     east = [[0.0, 3000.0]]
 

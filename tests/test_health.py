@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from sim3d.config.scenario import Scenario, override
-from sim3d.controllers.config import preset
 from sim3d.controllers.guidance import GuidanceLaw
 from sim3d.controllers.health import BeamHealthMonitor, BeamStatus, HealthConfig
+from sim3d.controllers.laws import preset
 from sim3d.loop import fly
 from sim3d.output.recorder import MemoryRecorder
 

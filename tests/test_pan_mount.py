@@ -12,8 +12,8 @@ from sim3d.cities.generate import generate_city
 from sim3d.cities.spec import city_spec_from_mapping
 from sim3d.config.scenario import Scenario, override
 from sim3d.controllers.conditioning import RIGHT, body_hit_point
-from sim3d.controllers.config import ROBUST_3D
 from sim3d.controllers.guidance import GuidanceLaw
+from sim3d.controllers.laws import ROBUST_3D
 from sim3d.loop import fly
 from sim3d.output.recorder import MemoryRecorder
 from sim3d.sensors.pan_mount import PanMount

@@ -16,7 +16,7 @@ from sim3d.config.scenario import (
     load_scenario,
     override,
 )
-from sim3d.controllers.config import preset
+from sim3d.controllers.laws import preset
 from sim3d.errors import ConfigError, MissionError, UnknownNameError
 
 

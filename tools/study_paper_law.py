@@ -14,7 +14,7 @@ import sys
 
 from study_common import study_main
 
-from sim3d.controllers.config import preset
+from sim3d.controllers.laws import preset
 
 PRESETS = ("paper", "jsbsim_tuned", "robust", "robust_3d")
 

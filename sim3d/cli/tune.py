@@ -61,7 +61,7 @@ def add_parser(subparsers) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from sim3d.controllers.config import PRESETS
+    from sim3d.controllers.laws import PRESETS
     from sim3d.errors import UnknownNameError
     from sim3d.studies.sweep_exec import open_executor
     from sim3d.studies.tune import Tuner, parse_tuned_param, write_log, write_result

@@ -1,6 +1,6 @@
 """Named controller presets: the built-in ones and preset files.
 
-The built-in presets are code (`sim3d.controllers.config.PRESETS`). A preset file is TOML:
+The built-in presets are code (`sim3d.controllers.laws.PRESETS`). A preset file is TOML:
 
     name = "robust_3d_tuned"
     base = "robust_3d"                  # a built-in preset
@@ -25,7 +25,8 @@ from pathlib import Path
 from typing import Any
 
 from sim3d.atomic import write_text_atomic
-from sim3d.controllers.config import PRESETS, GuidanceConfig
+from sim3d.controllers.config import GuidanceConfig
+from sim3d.controllers.laws import PRESETS
 from sim3d.errors import ConfigError, UnknownNameError
 from sim3d.tomlconfig import replace_dotted
 
