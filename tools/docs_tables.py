@@ -704,13 +704,18 @@ def commit_room() -> str:
 
 # commit_upwind_s = 2 on robust_waypoint, on the default law's N = 500 wind missions (calm
 # air's flights are the same: the shaped crab is zero there).
-UPWIND_COMPARE = tuple(
-    (label, WHERE / f"n500_{n}", "*", WHERE / f"up_{n}", "*")
-    for label, n in (
-        ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
-        ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
-    )
-)
+UPWIND_COMPARE = (
+    *(
+        (label, WHERE / f"n500_{n}", "*", WHERE / f"up_{n}", "*")
+        for label, n in (
+            ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
+            ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
+        )
+    ),
+    # A second sample: root seed 2's missions (new cities and draws), both laws flown anew.
+    ("grid_a, 600 m, 5 m/s wind, light turbulence; root seed 2", WHERE / "s2_wind_5", "*",
+     WHERE / "s2_up_wind_5", "*"),
+)  # fmt: skip
 
 
 def commit_upwind() -> str:
