@@ -98,3 +98,28 @@ def test_the_measured_child_flies_recorded_and_headless():
     tool = _instructions_tool()
     for record in ([], ["--record"]):
         assert tool.main(["--child", "0.5", *record]) == 0
+
+
+def test_jsbsim_in_the_loop_times_every_step_by_its_place_in_the_tick(bench, capsys):
+    """tools/bench_jsbsim_in_loop.py: each case times each of the tick's four steps, the closed
+    loop all of its steps (4 a tick), and the ceiling is bare JSBSim's tick over the loop's."""
+    spec = importlib.util.spec_from_file_location(
+        "bench_jsbsim_in_loop", _TOOLS / "bench_jsbsim_in_loop.py"
+    )
+    tool = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(tool)
+    scenario = bench._scenario(1.0, "pybullet")
+    city = bench.build_city(scenario)
+    assert tool.loop_steps(scenario, city).shape == (50, 4)  # 1 s at 50 Hz, 4 steps a tick
+    assert tool.bare_steps(scenario, city, 1.0, sample=True, evict_mb=1.0).shape == (50, 4)
+    r = tool.run(0.5, 1, progress=lambda _: None)
+    rows = r["us_per_step_by_place_in_tick"]
+    assert list(rows) == ["bare", "bare + samples", "bare + samples + 1 MB",
+                          "bare + samples + 16 MB", "closed loop"]  # fmt: skip
+    assert all(len(steps) == 4 and min(steps) > 0 for steps in rows.values())
+    assert r["ceiling_ratio"] == pytest.approx(sum(rows["bare"]) / sum(rows["closed loop"]))
+    text = tool.report(r)
+    assert "closed loop" in text and "ceiling" in text
+    with pytest.raises(SystemExit):
+        tool.main(["--repeats", "0"])
+    assert "expected > 0 and >= 1" in capsys.readouterr().err

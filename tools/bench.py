@@ -122,9 +122,8 @@ def machine_info() -> dict[str, object]:
 # -- bare JSBSim ----------------------------------------------------------------------------------
 
 
-def bench_bare_jsbsim(scenario: Scenario, city, seconds: float) -> dict[str, float]:
-    """Bare JSBSim at the loop's step: the mission's start, the autopilot flying, a slowly
-    weaving roll command written once per control period, nothing else in Python."""
+def started_fdm(scenario: Scenario, city) -> JSBSimFDM:
+    """The scenario's airframe in JSBSim at the loop's step, reset to the mission's start."""
     mission = resolve_mission(scenario.mission, city)
     fdm = JSBSimFDM(scenario.aircraft.name, dt_s=1.0 / scenario.rates.fdm_hz)
     fdm.reset(
@@ -136,6 +135,13 @@ def bench_bare_jsbsim(scenario: Scenario, city, seconds: float) -> dict[str, flo
             mission.airspeed_mps,
         )
     )
+    return fdm
+
+
+def bench_bare_jsbsim(scenario: Scenario, city, seconds: float) -> dict[str, float]:
+    """Bare JSBSim at the loop's step: the mission's start, the autopilot flying, a slowly
+    weaving roll command written once per control period, nothing else in Python."""
+    fdm = started_fdm(scenario, city)
     # The raw executive and property node: the floor, without even JSBSimFDM.step's checks.
     run = fdm._fdm.run  # bench-only access to the JSBSim executive
     roll_node = fdm.props.node(jp.ROLL_CMD)
