@@ -635,20 +635,34 @@ def street_min_side() -> str:
     )
 
 
+# Issue 18's eight distributions: (label, name), the name the suffix of their rows' folders.
+DISTRIBUTIONS = (
+    ("grid_a, calm, one 600 m leg", "calm"),
+    ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", "default_mission"),
+    ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
+    ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
+    ("irregular, calm, 600 m", "irregular"),
+    ("dense, calm, 600 m", "dense"),
+    ("narrow, calm, 600 m", "narrow"),
+    ("old_town, calm, 600 m", "old_town"),
+)
+
+
+def on_default_law(prefix: str, names: tuple[str, ...]) -> tuple:
+    """A variant's rows `{prefix}_{name}`, flown on the default law's very missions (its rows
+    in DEFAULT_LAW), paired with those: one compare entry per distribution in `names`."""
+    return tuple(
+        (label, WHERE / DEFAULT_LAW[n][0], DEFAULT_LAW[n][1], WHERE / f"{prefix}_{n}", "*")
+        for label, n in DISTRIBUTIONS
+        if n in names
+    )
+
+
 # d_safe_waypoint_margin_m = 15 on robust_street, on the same missions.
 WAYPOINT_COMPARE = tuple(
-    (label, WHERE / f"street_{name}", "*", WHERE / f"wp15_{name}", "*", *rest)
-    for label, name, *rest in (
-        ("grid_a, calm, one 600 m leg", "calm"),
-        ("grid_a, `sim3d fly`'s mission (two waypoints, ~1.3 km)", "default_mission"),
-        ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
-        ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
-        ("irregular, calm, 600 m", "irregular"),
-        ("dense, calm, 600 m", "dense"),
-        ("narrow, calm, 600 m", "narrow"),
-        ("old_town, calm, 600 m", "old_town"),
-    )
-)  # fmt: skip
+    (label, WHERE / f"street_{name}", "*", WHERE / f"wp15_{name}", "*")
+    for label, name in DISTRIBUTIONS
+)
 
 
 def waypoint_d_safe() -> str:
@@ -686,13 +700,7 @@ def roof_swing() -> str:
 
 # commit_min_room_m = 16 on robust_waypoint, on the default law's very missions (its N = 500
 # rows), in the three distributions whose targets it misses.
-ROOM_COMPARE = tuple(
-    (label, WHERE / f"{'n500' if n in N500 else 'wp15'}_{n}", "*", WHERE / f"room_{n}", "*")
-    for label, n in (
-        (label, wp15.name.removeprefix("wp15_")) for label, _, _, wp15, _ in WAYPOINT_COMPARE
-    )
-    if n in ("calm", "wind_5", "irregular")
-)
+ROOM_COMPARE = on_default_law("room", ("calm", "wind_5", "irregular"))
 
 
 def commit_room() -> str:
@@ -705,13 +713,7 @@ def commit_room() -> str:
 # commit_upwind_s = 2 on robust_waypoint, on the default law's N = 500 wind missions (calm
 # air's flights are the same: the shaped crab is zero there).
 UPWIND_COMPARE = (
-    *(
-        (label, WHERE / f"n500_{n}", "*", WHERE / f"up_{n}", "*")
-        for label, n in (
-            ("grid_a, 600 m, 5 m/s wind, light turbulence", "wind_5"),
-            ("grid_a, 600 m, steady 7 m/s wind", "wind_7"),
-        )
-    ),
+    *on_default_law("up", ("wind_5", "wind_7")),
     # A second sample: root seed 2's missions (new cities and draws), both laws flown anew.
     ("grid_a, 600 m, 5 m/s wind, light turbulence; root seed 2", WHERE / "s2_wind_5", "*",
      WHERE / "s2_up_wind_5", "*"),
