@@ -84,6 +84,19 @@ def _line_distance_m(
     )
 
 
+class _SideWall:
+    """One side's last side-wall trace: when (s), its line (direction rad from north, mod pi;
+    a point north, east m) and the aircraft's distance from it then (m)."""
+
+    __slots__ = ("direction_rad", "distance_m", "point_ne_m", "time_s")
+
+    def __init__(self) -> None:
+        self.time_s = -math.inf
+        self.distance_m = math.inf
+        self.direction_rad = 0.0
+        self.point_ne_m = (0.0, 0.0)
+
+
 class StreetSafeDistance:
     """D_safe = `fraction` x W / (2 sin(alpha / 2)), W the street's width from the two side
     walls' traces, within [`floor_m`, `d_safe_m`]; the configured D_safe when W is unknown."""
@@ -109,21 +122,18 @@ class StreetSafeDistance:
         self.value_m = self.d_safe_m
         self.width_m = math.inf  # the last street width seen (inf: unknown)
         self._traces = (deque(), deque())  # per beam [left, right]: (time s, north m, east m)
-        self._side_m = [math.inf, math.inf]  # each side wall's distance from the aircraft
-        self._side_t = [-math.inf, -math.inf]
-        self._side_dir = [0.0, 0.0]  # each side wall's direction (rad from north, mod pi)
-        self._side_at = [(0.0, 0.0), (0.0, 0.0)]  # a point (north, east) of each side wall
+        self._walls = (_SideWall(), _SideWall())  # per side [left, right]
 
     def side_room_m(self, time_s: float, north_m: float, east_m: float) -> tuple[float, float]:
         """Each side's room (m): the aircraft's distance from the side wall last traced on that
         side within SIDE_HOLD_S, inf where none."""
-        room = []
-        for t, direction, (wn, we) in zip(self._side_t, self._side_dir, self._side_at, strict=True):
-            if time_s - t > SIDE_HOLD_S:
-                room.append(math.inf)
-                continue
-            room.append(_line_distance_m(north_m, east_m, direction, wn, we))
-        return room[0], room[1]
+        left, right = (
+            math.inf
+            if time_s - w.time_s > SIDE_HOLD_S
+            else _line_distance_m(north_m, east_m, w.direction_rad, *w.point_ne_m)
+            for w in self._walls
+        )
+        return left, right
 
     def update(
         self,
@@ -138,7 +148,7 @@ class StreetSafeDistance:
         """D_safe for the next tick. `hits_level_m` is each beam's obstacle hit (x, y) in the
         level frame (x along the heading, y right; inf when none or the ground)."""
         c, s = math.cos(heading_rad), math.sin(heading_rad)
-        for side, ((x, y), trace) in enumerate(zip(hits_level_m, self._traces, strict=True)):
+        for (x, y), trace, side in zip(hits_level_m, self._traces, self._walls, strict=True):
             if x < math.inf and y < math.inf:
                 trace.append((time_s, north_m + x * c - y * s, east_m + x * s + y * c))
             while trace and trace[0][0] < time_s - TRACE_S:
@@ -149,18 +159,18 @@ class StreetSafeDistance:
             direction, wn, we = wall
             off_track = math.remainder(direction - track_rad, math.pi)  # a line has no sense
             if abs(off_track) <= math.radians(SIDE_WALL_MAX_DEG):
-                self._side_m[side] = _line_distance_m(north_m, east_m, direction, wn, we)
-                self._side_t[side] = time_s
-                self._side_dir[side] = direction
-                self._side_at[side] = (wn, we)
-        left_dir, right_dir = self._side_dir
-        parallel = abs(math.remainder(left_dir - right_dir, math.pi))
-        known = all(time_s - t <= SIDE_HOLD_S for t in self._side_t)
+                side.distance_m = _line_distance_m(north_m, east_m, direction, wn, we)
+                side.time_s = time_s
+                side.direction_rad = direction
+                side.point_ne_m = (wn, we)
+        left, right = self._walls
+        parallel = abs(math.remainder(left.direction_rad - right.direction_rad, math.pi))
+        known = all(time_s - w.time_s <= SIDE_HOLD_S for w in self._walls)
         known = known and parallel <= math.radians(PARALLEL_MAX_DEG)
         if self.min_side_m > 0.0:
-            known = known and min(self._side_m) >= self.min_side_m
+            known = known and min(left.distance_m, right.distance_m) >= self.min_side_m
         if known:
-            self.width_m = self._side_m[0] + self._side_m[1]
+            self.width_m = left.distance_m + right.distance_m
             target = self.fraction * self.width_m * self._range_per_width
             target, tau = min(max(target, self.floor_m), self.d_safe_m), FOLLOW_TAU_S
         else:
