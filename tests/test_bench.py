@@ -112,10 +112,11 @@ def test_jsbsim_in_the_loop_times_every_step_by_its_place_in_the_tick(bench, cap
     city = bench.build_city(scenario)
     assert tool.loop_steps(scenario, city).shape == (50, 4)  # 1 s at 50 Hz, 4 steps a tick
     assert tool.bare_steps(scenario, city, 1.0, sample=True, evict_mb=1.0).shape == (50, 4)
-    r = tool.run(0.5, 1, progress=lambda _: None)
+    r = tool.run(0.5, 1, progress=lambda _: None, embree=True)  # [test] installs embreex
     rows = r["us_per_step_by_place_in_tick"]
     assert list(rows) == ["bare", "bare + samples", "bare + samples + 1 MB",
-                          "bare + samples + 16 MB", "closed loop"]  # fmt: skip
+                          "bare + samples + 16 MB", "closed loop",
+                          "closed loop, Embree rays"]  # fmt: skip
     assert all(len(steps) == 4 and min(steps) > 0 for steps in rows.values())
     assert r["ceiling_ratio"] == pytest.approx(sum(rows["bare"]) / sum(rows["closed loop"]))
     text = tool.report(r)

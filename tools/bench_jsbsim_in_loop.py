@@ -1,6 +1,7 @@
 """Benchmark: what one JSBSim step costs inside the closed loop, against bare JSBSim.
 
     python tools/bench_jsbsim_in_loop.py [--seconds 20] [--repeats 9] [--json FILE]
+        [--ray-engine pybullet|embree]
 
 `tools/bench.py`'s stage table times JSBSim's steps in the loop at about twice their bare cost.
 This tool finds out why, by timing every `FGFDMExec.run` call by its place in the tick (the
@@ -11,7 +12,9 @@ loop makes four steps a tick at 200 Hz) in five runs, interleaved per repeat:
   reads) after every step, as the loop does;
 * **bare + samples + N MB**: the same, and between ticks a pass over an N MB array, which
   evicts that much of the CPU caches (the stand-in for the rest of the tick's work);
-* **closed loop**: the default grid_a mission of `sim3d fly`, `JSBSimFDM.step` timed per call.
+* **closed loop**: the default grid_a mission of `sim3d fly`, `JSBSimFDM.step` timed per call;
+  with `--ray-engine embree` (embreex installed) also the same mission with Embree's rays, whose
+  tree is smaller than Bullet's.
 
 Every run times each step alike (one `perf_counter_ns` pair), so the rows compare. The ceiling
 it prints is what the closed loop could reach if all its other work cost nothing: bare JSBSim's
@@ -32,6 +35,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # sibling tools, run as a script or not
 from bench import _median, _scenario, machine_info, started_fdm
 
+from sim3d.environment import embree_rays
 from sim3d.loop import build_city, fly
 from sim3d.vehicle import jsbsim_props as jp
 from sim3d.vehicle.jsbsim import JSBSimFDM
@@ -79,19 +83,24 @@ def loop_steps(scenario, city) -> np.ndarray:
     return np.array(times[: len(times) // n * n]).reshape(-1, n) / 1e3
 
 
-def run(seconds: float, repeats: int, progress=print) -> dict[str, object]:
+def run(seconds: float, repeats: int, progress=print, embree: bool = False) -> dict[str, object]:
     scenario = _scenario(seconds, "pybullet")
     city = build_city(scenario)
-    fly(scenario, city=city)  # warm-up: imports, caches
+    loops = {"closed loop": scenario}
+    if embree:
+        loops["closed loop, Embree rays"] = _scenario(seconds, "embree")
+    for loop_scenario in loops.values():
+        fly(loop_scenario, city=city)  # warm-up: imports, caches
     cases = [("bare", False, 0.0), ("bare + samples", True, 0.0)]
     cases += [(f"bare + samples + {mb:g} MB", True, mb) for mb in EVICT_MB]
     by_case: dict[str, list[np.ndarray]] = {name: [] for name, _, _ in cases}
-    by_case["closed loop"] = []
+    by_case.update({name: [] for name in loops})
     for i in range(repeats):
         progress(f"repeat {i + 1} of {repeats} ...")
         for name, sample, mb in cases:
             by_case[name].append(bare_steps(scenario, city, seconds, sample, mb).mean(axis=0))
-        by_case["closed loop"].append(loop_steps(scenario, city).mean(axis=0))
+        for name, loop_scenario in loops.items():
+            by_case[name].append(loop_steps(loop_scenario, city).mean(axis=0))
     # The least disturbed repeat of each case: on a shared host a neighbour's load only ever
     # adds time, and it comes and goes within a repeat's seconds.
     rows = {name: min(runs, key=np.sum).tolist() for name, runs in by_case.items()}
@@ -137,10 +146,20 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--seconds", type=float, default=20.0, help="simulated s a run")
     parser.add_argument("--repeats", type=int, default=9, help="interleaved repeats (median kept)")
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write results as JSON")
+    parser.add_argument(
+        "--ray-engine",
+        choices=("pybullet", "embree"),
+        default="pybullet",
+        help="embree: also fly the closed loop with Embree's rays (needs embreex)",
+    )
     args = parser.parse_args(argv)
     if not (args.seconds > 0 and args.repeats >= 1):
         parser.error(f"--seconds {args.seconds} --repeats {args.repeats}: expected > 0 and >= 1")
-    results = run(args.seconds, args.repeats, lambda s: print(s, file=sys.stderr, flush=True))
+    embree = args.ray_engine == "embree"
+    if embree and not embree_rays.available():
+        parser.error("--ray-engine embree: embreex is not installed (pip install 'sim3d[embree]')")
+    progress = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
+    results = run(args.seconds, args.repeats, progress, embree)
     print(report(results))
     if args.json:
         args.json.write_text(json.dumps(results, indent=2) + "\n")
