@@ -832,6 +832,19 @@ def ray_count_track() -> str:
     return _paired_table(RAYS_COMPARE, "5 rays (the cone)", "1 ray (the axis)", pooled="one ray")
 
 
+# One ray a beam on the default law (robust_waypoint), on its very missions in all eight
+# distributions.
+RAYS_WAYPOINT_COMPARE = on_default_law("wp_rays1", tuple(n for _, n in DISTRIBUTIONS))
+
+
+def ray_count_waypoint() -> str:
+    """`robust_waypoint` with one ray a beam against the 5-ray cone, on the default law's
+    missions everywhere, with the pooled sign test."""
+    return _paired_table(
+        RAYS_WAYPOINT_COMPARE, "5 rays (the cone)", "1 ray (the axis)", pooled="one ray"
+    )
+
+
 def targets() -> str:
     """Where the default law stands against the issue's targets."""
     lines = [
@@ -967,6 +980,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/benchmarks.md", "stages"): stages,
     ("docs/rangefinder.md", "ray_count"): ray_count,
     ("docs/rangefinder.md", "ray_count_track"): ray_count_track,
+    ("docs/rangefinder.md", "ray_count_waypoint"): ray_count_waypoint,
     ("docs/variants.md", "commit_closing"): commit_closing,
     ("docs/variants.md", "turn_lead"): turn_lead,
     ("docs/variants.md", "turn_lead_everywhere"): turn_lead_everywhere,
