@@ -372,11 +372,10 @@ def headline() -> str:
 # Distributions whose default-law rows are the N = 500 ones (n500_*).
 N500 = ("irregular", "wind_5", "dense", "wind_7")
 
-# The default law's rows (robust_waypoint: robust_street + d_safe_waypoint_margin_m 15, flown
-# so), per distribution: (folder under where_users_fly, setting or "*" for all its rows); and
-# those of robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), two defaults before it.
-DEFAULT_PRESET = "robust_waypoint"
-DEFAULT_LAW = {
+# robust_waypoint's rows (robust_street + d_safe_waypoint_margin_m 15, flown so), per
+# distribution: (folder under where_users_fly, setting or "*" for all its rows). The variants
+# flown on top of robust_waypoint pair with these (on_waypoint_law), whatever the default.
+WAYPOINT_ROWS = {
     name: (f"wp15_{name}", "*")
     for name in (
         "calm", "default_mission", "wind_5", "wind_7", "irregular", "dense", "narrow", "old_town"
@@ -384,7 +383,11 @@ DEFAULT_LAW = {
 }  # fmt: skip
 # At the issue's N = 500 where the wp15 rows had 200: the same law (robust_waypoint), its first
 # 200 missions (50 a direction in wind) the wp15 rows' bit for bit, flown by a later commit.
-DEFAULT_LAW.update({name: (f"n500_{name}", "*") for name in N500})
+WAYPOINT_ROWS.update({name: (f"n500_{name}", "*") for name in N500})
+# The default law and its rows (the README's headline, issue 18's targets); and those of
+# robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), two defaults before it.
+DEFAULT_PRESET = "robust_waypoint"
+DEFAULT_LAW = WAYPOINT_ROWS
 DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
@@ -648,11 +651,11 @@ DISTRIBUTIONS = (
 )
 
 
-def on_default_law(prefix: str, names: tuple[str, ...]) -> tuple:
-    """A variant's rows `{prefix}_{name}`, flown on the default law's very missions (its rows
-    in DEFAULT_LAW), paired with those: one compare entry per distribution in `names`."""
+def on_waypoint_law(prefix: str, names: tuple[str, ...]) -> tuple:
+    """A variant of robust_waypoint, its rows `{prefix}_{name}` flown on robust_waypoint's very
+    missions (WAYPOINT_ROWS), paired with those: one entry per distribution in `names`."""
     return tuple(
-        (label, WHERE / DEFAULT_LAW[n][0], DEFAULT_LAW[n][1], WHERE / f"{prefix}_{n}", "*")
+        (label, WHERE / WAYPOINT_ROWS[n][0], WAYPOINT_ROWS[n][1], WHERE / f"{prefix}_{n}", "*")
         for label, n in DISTRIBUTIONS
         if n in names
     )
@@ -698,9 +701,9 @@ def roof_swing() -> str:
     return _paired_table(SWING_COMPARE, "`robust_roof`", "+ `roof_min_swing_m = 2`", pooled="it")
 
 
-# commit_min_room_m = 16 on robust_waypoint, on the default law's very missions (its N = 500
+# commit_min_room_m = 16 on robust_waypoint, on robust_waypoint's very missions (its N = 500
 # rows), in the three distributions whose targets it misses.
-ROOM_COMPARE = on_default_law("room", ("calm", "wind_5", "irregular"))
+ROOM_COMPARE = on_waypoint_law("room", ("calm", "wind_5", "irregular"))
 
 
 def commit_room() -> str:
@@ -713,7 +716,7 @@ def commit_room() -> str:
 # commit_upwind_s = 2 on robust_waypoint, on the default law's N = 500 wind missions (calm
 # air's flights are the same: the shaped crab is zero there).
 UPWIND_COMPARE = (
-    *on_default_law("up", ("wind_5", "wind_7")),
+    *on_waypoint_law("up", ("wind_5", "wind_7")),
     # A second sample: root seed 2's missions (new cities and draws), both laws flown anew.
     ("grid_a, 600 m, 5 m/s wind, light turbulence; root seed 2", WHERE / "s2_wind_5", "*",
      WHERE / "s2_up_wind_5", "*"),
@@ -832,9 +835,9 @@ def ray_count_track() -> str:
     return _paired_table(RAYS_COMPARE, "5 rays (the cone)", "1 ray (the axis)", pooled="one ray")
 
 
-# One ray a beam on the default law (robust_waypoint), on its very missions in all eight
+# One ray a beam on robust_waypoint (the default law when flown), on its very missions in all eight
 # distributions.
-RAYS_WAYPOINT_COMPARE = on_default_law("wp_rays1", tuple(n for _, n in DISTRIBUTIONS))
+RAYS_WAYPOINT_COMPARE = on_waypoint_law("wp_rays1", tuple(n for _, n in DISTRIBUTIONS))
 
 
 def ray_count_waypoint() -> str:
