@@ -44,6 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
+from sim3d.atomic import write_text_atomic
 from sim3d.cities.generate import generate_city
 from sim3d.config.flight import resolve_mission
 from sim3d.config.scenario import MissionConfig, Scenario, WorldConfig
@@ -678,7 +679,7 @@ def main(argv: list[str] | None = None) -> None:
         print()
         print(cprofile_top(scenario, build_city(scenario), args.profile))
     if args.json:
-        args.json.write_text(json.dumps(results, indent=2) + "\n")
+        write_text_atomic(args.json, json.dumps(results, indent=2) + "\n")  # whole or not at all
 
 
 if __name__ == "__main__":

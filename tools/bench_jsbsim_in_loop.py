@@ -5,7 +5,7 @@
 
 `tools/bench.py`'s stage table times JSBSim's steps in the loop at about twice their bare cost.
 This tool finds out why, by timing every `FGFDMExec.run` call by its place in the tick (the
-loop makes four steps a tick at 200 Hz) in five runs, interleaved per repeat:
+loop makes four steps a tick at 200 Hz) in these runs, interleaved per repeat:
 
 * **bare**: the steps and a roll command written once a tick, nothing else (bench.py's bare run);
 * **bare + samples**: the same, with the loop's pose read (`JSBSimFDM.sample`, 17 property
@@ -35,6 +35,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent))  # sibling tools, run as a script or not
 from bench import _median, _scenario, machine_info, started_fdm
 
+from sim3d.atomic import write_text_atomic
 from sim3d.environment import embree_rays
 from sim3d.loop import build_city, fly
 from sim3d.vehicle import jsbsim_props as jp
@@ -141,10 +142,14 @@ def report(r: dict) -> str:
     return "\n".join(lines)
 
 
+def _to_stderr(line: str) -> None:
+    print(line, file=sys.stderr, flush=True)
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seconds", type=float, default=20.0, help="simulated s a run")
-    parser.add_argument("--repeats", type=int, default=9, help="interleaved repeats (median kept)")
+    parser.add_argument("--repeats", type=int, default=9, help="repeats (the fastest kept)")
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write results as JSON")
     parser.add_argument(
         "--ray-engine",
@@ -158,11 +163,10 @@ def main(argv: list[str] | None = None) -> None:
     embree = args.ray_engine == "embree"
     if embree and not embree_rays.available():
         parser.error("--ray-engine embree: embreex is not installed (pip install 'sim3d[embree]')")
-    progress = lambda s: print(s, file=sys.stderr, flush=True)  # noqa: E731
-    results = run(args.seconds, args.repeats, progress, embree)
+    results = run(args.seconds, args.repeats, _to_stderr, embree)
     print(report(results))
     if args.json:
-        args.json.write_text(json.dumps(results, indent=2) + "\n")
+        write_text_atomic(args.json, json.dumps(results, indent=2) + "\n")  # whole or not at all
 
 
 if __name__ == "__main__":

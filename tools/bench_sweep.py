@@ -20,6 +20,7 @@ import tempfile
 import time
 from pathlib import Path
 
+from sim3d.atomic import write_text_atomic
 from sim3d.config.scenario import Scenario
 from sim3d.studies.sweep import MissionDraw, SweepPlan, make_settings
 from sim3d.studies.sweep_exec import open_executor, run_sweep
@@ -85,7 +86,7 @@ def main() -> int:
             f"{r['warm_missions_per_min'] / base:.2f}x"
         )
     if args.json:
-        args.json.write_text(json.dumps(results, indent=2) + "\n")
+        write_text_atomic(args.json, json.dumps(results, indent=2) + "\n")  # whole or not at all
     return 0
 
 
