@@ -717,9 +717,11 @@ def commit_room() -> str:
 # air's flights are the same: the shaped crab is zero there).
 UPWIND_COMPARE = (
     *on_waypoint_law("up", ("wind_5", "wind_7")),
-    # A second sample: root seed 2's missions (new cities and draws), both laws flown anew.
+    # A second and a third sample: root seeds 2 and 3 (new cities and draws), both laws flown.
     ("grid_a, 600 m, 5 m/s wind, light turbulence; root seed 2", WHERE / "s2_wind_5", "*",
      WHERE / "s2_up_wind_5", "*"),
+    ("grid_a, 600 m, 5 m/s wind, light turbulence; root seed 3", WHERE / "s3_wind_5", "*",
+     WHERE / "s3_up_wind_5", "*"),
 )  # fmt: skip
 
 
