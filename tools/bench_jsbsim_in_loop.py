@@ -148,7 +148,12 @@ def _to_stderr(line: str) -> None:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--seconds", type=float, default=20.0, help="simulated s a run")
+    parser.add_argument(
+        "--seconds",
+        type=float,
+        default=20.0,
+        help="simulated s a run (under ~5 s JSBSim's start-up steps weigh on the bare rows)",
+    )
     parser.add_argument("--repeats", type=int, default=9, help="repeats (the fastest kept)")
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write results as JSON")
     parser.add_argument(
