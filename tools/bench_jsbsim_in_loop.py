@@ -152,7 +152,7 @@ def main(argv: list[str] | None = None) -> None:
         "--seconds",
         type=float,
         default=20.0,
-        help="simulated s a run (under ~5 s JSBSim's start-up steps weigh on the bare rows)",
+        help="simulated s a run (a few seconds or more: a 0.2 s run printed a ceiling of 3.3)",
     )
     parser.add_argument("--repeats", type=int, default=9, help="repeats (the fastest kept)")
     parser.add_argument("--json", type=Path, metavar="FILE", help="also write results as JSON")
