@@ -369,7 +369,7 @@ def headline() -> str:
     )
 
 
-# Distributions whose default-law rows are the N = 500 ones (n500_*).
+# Distributions whose robust_waypoint rows are the N = 500 ones (n500_*).
 N500 = ("irregular", "wind_5", "dense", "wind_7")
 
 # robust_waypoint's rows (robust_street + d_safe_waypoint_margin_m 15, flown so), per
@@ -713,7 +713,7 @@ def commit_room() -> str:
     )
 
 
-# commit_upwind_s = 2 on robust_waypoint, on the default law's N = 500 wind missions (calm
+# commit_upwind_s = 2 on robust_waypoint, on robust_waypoint's N = 500 wind missions (calm
 # air's flights are the same: the shaped crab is zero there).
 UPWIND_COMPARE = (
     *on_waypoint_law("up", ("wind_5", "wind_7")),
@@ -837,8 +837,8 @@ def ray_count_track() -> str:
     return _paired_table(RAYS_COMPARE, "5 rays (the cone)", "1 ray (the axis)", pooled="one ray")
 
 
-# One ray a beam on robust_waypoint (the default law when flown), on its very missions in all eight
-# distributions.
+# One ray a beam on robust_waypoint (the default law when flown), on its very missions in all
+# eight distributions.
 RAYS_WAYPOINT_COMPARE = on_waypoint_law("wp_rays1", tuple(n for _, n in DISTRIBUTIONS))
 
 
