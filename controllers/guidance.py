@@ -148,6 +148,10 @@ class GuidanceLaw:
         and go in every calm-air turn (which, followed, cost missions: docs/variants.md)."""
         crab = self._crab_rad
         crab += math.remainder(crab_rad - crab, 2.0 * math.pi) * min(dt_s / _CRAB_TAU_S, 1.0)
+        # Kept within +-pi: a wind near the airspeed can turn the course through 180 degrees
+        # of the nose, and an angle that walked past it would pan the beams by 360 degrees
+        # more than the crab (the mount then holds its travel limit instead of the crab).
+        crab = math.remainder(crab, 2.0 * math.pi)
         self._crab_rad = crab
         dead = math.radians(self.config.pan_deadband_deg)
         if dead <= 0.0:

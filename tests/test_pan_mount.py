@@ -99,6 +99,17 @@ def test_track_sensing_ignores_a_sideslip_sized_crab(crab_deg, pan_deg):
     assert _pan_after(law, crab_deg, 20.0) == pytest.approx(pan_deg, abs=0.01)
 
 
+def test_a_crab_that_turns_through_180_degrees_pans_by_the_crab_not_a_turn_more():
+    """A wind near the airspeed (grid_a wind run 34: 10 m/s from the south in a gust, the
+    nose into it) can carry the course round through the tail. The low-passed crab follows
+    the shorter way; back on a 1 deg crab the pan must be 1 deg, not 361 deg (which the
+    mount would hold at its +45 deg travel limit, beams off the track)."""
+    law = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
+    for crab_deg in range(0, 361, 2):  # the course walks once round, to the right
+        _pan_after(law, float(crab_deg), 0.5)
+    assert _pan_after(law, 12.0, 10.0) == pytest.approx(12.0, abs=0.05)
+
+
 def test_a_course_too_slow_to_know_brings_the_beams_back():
     law = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
     _pan_after(law, 30.0, 8.0)
