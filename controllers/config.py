@@ -189,6 +189,12 @@ class GuidanceConfig:
     # at twice it: a steady wind's crab (up to 30 deg at 5 m/s) is followed, calm air's few
     # degrees of sideslip in turns are not. 0 = follow every crab.
     pan_deadband_deg: float = 5.0
+    # The crab's low-pass time constant once a wind's crab is established (s): blended from
+    # the 1 s that keeps calm air's sideslip off the beams (below the deadband) to this (above
+    # twice it). In a wind a turn swings the crab by tens of degrees in a couple of seconds
+    # (the course turns faster than the nose into the wind), which a 1 s lag leaves the beams
+    # behind. 1.0 = the same low-pass everywhere.
+    crab_tau_wind_s: float = 1.0
     # Look into the turn: the pan mount leads the V by the turn this many seconds ahead, the
     # coordinated turn rate g tan(roll) / V (V = airspeed_cmd_mps) times this, toward the
     # lower wing, on top of track sensing's crab. A turn toward the goal at a junction then
@@ -268,6 +274,12 @@ class GuidanceConfig:
         ):
             v = getattr(self, name)
             require(name, v, finite(v) and v > 0.0, "a finite number > 0")
+        require(
+            "crab_tau_wind_s",
+            self.crab_tau_wind_s,
+            finite(self.crab_tau_wind_s) and self.crab_tau_wind_s >= 0.02,
+            "a time >= 0.02 s (1 = the calm-air low-pass everywhere)",
+        )
         for name in (
             "rate_weight_s",
             "rate_deadband_mps",

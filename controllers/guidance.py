@@ -146,18 +146,17 @@ class GuidanceLaw:
         above the deadband: what track sensing pans to (and shaped track navigation steers by),
         so the beams follow a wind's steady crab but not the few degrees of sideslip that come
         and go in every calm-air turn (which, followed, cost missions: docs/variants.md)."""
-        crab = self._crab_rad
-        crab += math.remainder(crab_rad - crab, 2.0 * math.pi) * min(dt_s / _CRAB_TAU_S, 1.0)
+        crab, dead = self._crab_rad, math.radians(self.config.pan_deadband_deg)
+        tau_s = _CRAB_TAU_S
+        if self.config.crab_tau_wind_s != _CRAB_TAU_S:  # a wind's crab: follow it faster
+            tau_s += _fade(crab, dead) * (self.config.crab_tau_wind_s - _CRAB_TAU_S)
+        crab += math.remainder(crab_rad - crab, 2.0 * math.pi) * min(dt_s / tau_s, 1.0)
         # Kept within +-pi: a wind near the airspeed can turn the course through 180 degrees
         # of the nose, and an angle that walked past it would pan the beams by 360 degrees
         # more than the crab (the mount then holds its travel limit instead of the crab).
         crab = math.remainder(crab, 2.0 * math.pi)
         self._crab_rad = crab
-        dead = math.radians(self.config.pan_deadband_deg)
-        if dead <= 0.0:
-            return crab
-        fade = min(max((abs(crab) - dead) / dead, 0.0), 1.0)  # 0 below the deadband, 1 above 2x
-        return crab * fade
+        return crab * _fade(crab, dead)
 
     def _govern_return(
         self, phi_ap_rad: float, left: BeamSignals, right: BeamSignals, dt_s: float
@@ -322,6 +321,14 @@ class GuidanceLaw:
             cmd, mode, phi_ap, self.waypoints.index, self.waypoints.done, left, right, pan_cmd,
             d_safe_m,
         )  # fmt: skip
+
+
+def _fade(crab_rad: float, deadband_rad: float) -> float:
+    """How much of a low-passed crab is a wind's: 0 below the deadband, 1 above twice it (and
+    always 1 without a deadband), linear between."""
+    if deadband_rad <= 0.0:
+        return 1.0
+    return min(max((abs(crab_rad) - deadband_rad) / deadband_rad, 0.0), 1.0)
 
 
 def _course(velocity_ned_mps: np.ndarray | Sequence[float] | None) -> float | None:

@@ -110,6 +110,21 @@ def test_a_crab_that_turns_through_180_degrees_pans_by_the_crab_not_a_turn_more(
     assert _pan_after(law, 12.0, 10.0) == pytest.approx(12.0, abs=0.05)
 
 
+def test_a_winds_crab_is_followed_with_its_own_time_constant():
+    """crab_tau_wind_s: once the low-passed crab is a wind's (beyond twice the 5 deg deadband),
+    a change of crab (a turn in the wind, 30 -> 40 deg) is followed with its time constant
+    (0.25 s: 63 % in 0.25 s) instead of the calm-air 1 s (22 % in 0.25 s). Below the deadband
+    the 1 s low-pass is untouched, so calm air's sideslip stays off the beams."""
+    for tau_s, share in ((0.25, 1 - math.exp(-1)), (1.0, 1 - math.exp(-0.25))):
+        law = GuidanceLaw(override_config(track_sensing=True, crab_tau_wind_s=tau_s), [[1e3, 0]])
+        _pan_after(law, 30.0, 20.0)
+        assert _pan_after(law, 40.0, 0.25) == pytest.approx(30.0 + 10.0 * share, abs=0.1)
+    calm = GuidanceLaw(override_config(track_sensing=True, crab_tau_wind_s=0.25), [[1e3, 0]])
+    reference = GuidanceLaw(override_config(track_sensing=True), [[1e3, 0]])
+    assert _pan_after(calm, 8.0, 0.5) == _pan_after(reference, 8.0, 0.5) == 0.0
+    assert calm._crab_rad == reference._crab_rad > math.radians(3.0)  # the same 1 s low-pass
+
+
 def test_a_course_too_slow_to_know_brings_the_beams_back():
     law = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
     _pan_after(law, 30.0, 8.0)
