@@ -387,7 +387,10 @@ WAYPOINT_ROWS.update({name: (f"n500_{name}", "*") for name in N500})
 # The default law and its rows (the README's headline, issue 18's targets); and those of
 # robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), two defaults before it.
 DEFAULT_PRESET = "robust_waypoint"
-DEFAULT_LAW = WAYPOINT_ROWS
+# The same law since the crab wrap fix (issue 18's sixth session): its 5 m/s wind flights are
+# the wrap_* rows (4 of 1,500 flights differ). Variants flown before the fix keep pairing with
+# WAYPOINT_ROWS, the flights they were flown beside.
+DEFAULT_LAW = {**WAYPOINT_ROWS, "wind_5": ("wrap_s1_wind_5", "*")}
 DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
@@ -732,6 +735,19 @@ def commit_upwind() -> str:
     )
 
 
+# The crab wrap fix (commit 0fd61ec): robust_waypoint's three samples of 5 m/s wind flown again.
+CRAB_WRAP_COMPARE = tuple(
+    (f"grid_a, 600 m, 5 m/s wind, light turbulence; root seed {seed}", WHERE / before, "*",
+     WHERE / f"wrap_s{seed}_wind_5", "*")
+    for seed, before in ((1, "n500_wind_5"), (2, "s2_wind_5"), (3, "s3_wind_5"))
+)  # fmt: skip
+
+
+def crab_wrap() -> str:
+    """robust_waypoint before and after the crab wrap fix, on the same wind missions."""
+    return _paired_table(CRAB_WRAP_COMPARE, "before the fix", "after", pooled="the fix")
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -997,6 +1013,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "roof_swing"): roof_swing,
     ("docs/variants.md", "commit_room"): commit_room,
     ("docs/variants.md", "commit_upwind"): commit_upwind,
+    ("docs/variants.md", "crab_wrap"): crab_wrap,
 }
 
 
