@@ -748,6 +748,18 @@ def crab_wrap() -> str:
     return _paired_table(CRAB_WRAP_COMPARE, "before the fix", "after", pooled="the fix")
 
 
+# crab_tau_wind_s = 0.25 on robust_waypoint (after the wrap fix), on its root seed 1 wind missions.
+CRAB_TAU_COMPARE = (
+    ("grid_a, 600 m, 5 m/s wind, light turbulence", WHERE / "wrap_s1_wind_5", "*",
+     WHERE / "tau_s1_wind_5", "*"),
+)  # fmt: skip
+
+
+def crab_tau() -> str:
+    """`crab_tau_wind_s = 0.25` on top of `robust_waypoint`, on the same wind missions."""
+    return _paired_table(CRAB_TAU_COMPARE, "`robust_waypoint`", "+ `crab_tau_wind_s = 0.25`")
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -1014,6 +1026,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "commit_room"): commit_room,
     ("docs/variants.md", "commit_upwind"): commit_upwind,
     ("docs/variants.md", "crab_wrap"): crab_wrap,
+    ("docs/variants.md", "crab_tau"): crab_tau,
 }
 
 
