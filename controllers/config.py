@@ -192,8 +192,8 @@ class GuidanceConfig:
     # The crab's low-pass time constant once a wind's crab is established (s): blended from
     # the 1 s that keeps calm air's sideslip off the beams (below the deadband) to this (above
     # twice it). In a wind a turn swings the crab by tens of degrees in a couple of seconds
-    # (the course turns faster than the nose into the wind), which a 1 s lag leaves the beams
-    # behind. 1.0 = the same low-pass everywhere.
+    # (into the wind the course turns faster than the nose), and a 1 s lag leaves the beams
+    # behind the track. 1.0 = the same low-pass everywhere (docs/variants.md: no better at 0.25).
     crab_tau_wind_s: float = 1.0
     # Look into the turn: the pan mount leads the V by the turn this many seconds ahead, the
     # coordinated turn rate g tan(roll) / V (V = airspeed_cmd_mps) times this, toward the

@@ -102,7 +102,7 @@ def test_track_sensing_ignores_a_sideslip_sized_crab(crab_deg, pan_deg):
 def test_a_crab_that_turns_through_180_degrees_pans_by_the_crab_not_a_turn_more():
     """A wind near the airspeed (grid_a wind run 34: 10 m/s from the south in a gust, the
     nose into it) can carry the course round through the tail. The low-passed crab follows
-    the shorter way; back on a 1 deg crab the pan must be 1 deg, not 361 deg (which the
+    the shorter way; back on a 12 deg crab the pan must be 12 deg, not 372 deg (which the
     mount would hold at its +45 deg travel limit, beams off the track)."""
     law = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
     for crab_deg in range(0, 361, 2):  # the course walks once round, to the right
