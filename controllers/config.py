@@ -157,6 +157,11 @@ class GuidanceConfig:
     # path closes at about the airspeed, a street's two side walls hardly at all while the
     # aircraft weaves between them (there, the sum centres). 0 = any closing.
     commit_closing_mps: float = 0.0
+    # A committed turn may bank up to this (deg; 0 = bank_limit_deg, as every other mode): a
+    # turn begun with too little room, at the bank limit, is the commonest collision. 45 deg
+    # at 10 m/s is a 10.2 m radius against 40 deg's 12.2 m, within the airframe's load-factor
+    # limit (52 deg at 10 m/s, aircraft/twinstar/systems/autopilot.xml).
+    commit_bank_limit_deg: float = 0.0
     # The side walls' distances (controllers/street.py's traces, needs d_safe_street_fraction)
     # in the commitment: commit_room_tiebreak breaks a tie toward the side with more room
     # instead of the autopilot's wish; commit_min_room_m (m, 0 = off): never commit toward a
@@ -246,6 +251,16 @@ class GuidanceConfig:
         return math.radians(self.bank_limit_deg)
 
     @property
+    def commit_bank_limit_rad(self) -> float:
+        """The bank limit of a committed turn, radians (the bank limit unless raised)."""
+        return math.radians(max(self.commit_bank_limit_deg, self.bank_limit_deg))
+
+    @property
+    def roll_limit_rad(self) -> float:
+        """The largest roll the law ever commands, radians: the flight model's own limit."""
+        return max(self.bank_limit_rad, self.commit_bank_limit_rad)
+
+    @property
     def effective_d_safe_m(self) -> float:
         """D_safe in use: the configured one, or k turn radii at the bank limit if larger."""
         if self.d_safe_turn_radii <= 0.0:
@@ -313,6 +328,14 @@ class GuidanceConfig:
             self.logic_policy in ("sum", "nearest", "commit"),
             "'sum', 'nearest' or 'commit'",
         )
+        require(
+            "commit_bank_limit_deg",
+            self.commit_bank_limit_deg,
+            finite(self.commit_bank_limit_deg)
+            and (self.commit_bank_limit_deg == 0.0 or self.bank_limit_deg
+                 <= self.commit_bank_limit_deg <= 60.0),
+            f"0 (off) or a bank in [bank_limit_deg = {self.bank_limit_deg:g}, 60] degrees",
+        )  # fmt: skip
         for name in ("rate_horizon_m", "autopilot_roll_rate_radps"):
             v = getattr(self, name)
             require(name, v, isinstance(v, int | float) and v > 0.0, "a number > 0 (inf = off)")

@@ -114,7 +114,7 @@ class GuidanceLaw:
         )
         self.logic = LogicController(
             cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m, cfg.commit_closing_mps,
-            cfg.commit_room_tiebreak, cfg.commit_min_room_m,
+            cfg.commit_room_tiebreak, cfg.commit_min_room_m, cfg.commit_bank_limit_rad,
         )  # fmt: skip
         self.health = BeamHealthMonitor(cfg.health)
         self._street = None

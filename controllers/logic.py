@@ -110,12 +110,14 @@ class LogicController:
         commit_closing_mps: float = 0.0,
         commit_room_tiebreak: bool = False,
         commit_min_room_m: float = 0.0,
+        commit_bank_limit_rad: float = 0.0,
     ) -> None:
         if policy not in ("sum", "nearest", "commit"):
             raise ValueError(f"logic_policy = {policy!r}: expected 'sum', 'nearest' or 'commit'")
         self.policy, self.bank_limit_rad, self.commit_tie_m = policy, bank_limit_rad, commit_tie_m
         self.commit_closing_mps = commit_closing_mps  # both must close faster to commit
         self.commit_room_tiebreak, self.commit_min_room_m = commit_room_tiebreak, commit_min_room_m
+        self.commit_bank_limit_rad = max(commit_bank_limit_rad, bank_limit_rad)
         self.reset()
 
     def reset(self) -> None:
@@ -154,7 +156,7 @@ class LogicController:
                 magnitude = max(abs(u_left_rad), abs(u_right_rad))
                 cmd = self._turn_sign * magnitude
                 mode = LogicMode.COMMIT_RIGHT if self._turn_sign > 0 else LogicMode.COMMIT_LEFT
-                return self._limit(cmd), mode
+                return self._limit(cmd, self.commit_bank_limit_rad), mode
             return self._limit(u_left_rad + u_right_rad), LogicMode.BOTH_SUM
         if not left and not right:
             self._turn_sign = 0.0
@@ -164,7 +166,7 @@ class LogicController:
             self._turn_sign = 0.0  # the one obstacle left now asks for the other way
         if self._turn_sign != 0.0:
             mode = LogicMode.COMMIT_RIGHT if self._turn_sign > 0 else LogicMode.COMMIT_LEFT
-            return self._limit(u), mode
+            return self._limit(u, self.commit_bank_limit_rad), mode
         return self._limit(u), (LogicMode.LEFT if left else LogicMode.RIGHT)
 
     def _choose(
@@ -189,5 +191,6 @@ class LogicController:
             return 1.0 if room_right_m > room_left_m else -1.0
         return -1.0 if phi_ap_rad < 0.0 else 1.0
 
-    def _limit(self, cmd: float) -> float:
-        return min(max(cmd, -self.bank_limit_rad), self.bank_limit_rad)
+    def _limit(self, cmd: float, limit_rad: float | None = None) -> float:
+        lim = self.bank_limit_rad if limit_rad is None else limit_rad
+        return min(max(cmd, -lim), lim)

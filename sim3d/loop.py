@@ -184,7 +184,7 @@ class ClosedLoop:
         m = self.mission
         self.state = self.fdm.reset(_flight_start(m, self.config.wind))
         self.mount.reset(self.state.time_s)
-        self.fdm.set_bank_limit(self.law.config.bank_limit_rad)
+        self.fdm.set_bank_limit(self.law.config.roll_limit_rad)
         if self.wind is not None:
             self.wind.start()
         self.recorder.begin(self.config, self.sensor)

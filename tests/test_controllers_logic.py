@@ -183,3 +183,33 @@ def test_follow_agreeing_autopilot_turns_as_hard_as_the_autopilot_asks_away_from
     assert follow(0.3, 0.3, 0.0, 0.2) == 0.3  # the PID turns harder already
     assert follow(0.1, 0.2, -0.1, 0.5) == 0.1  # both sides act: the logic's choice
     assert follow(0.2, 0.0, 0.0, 0.2) == 0.2  # neither: the autopilot's own command
+
+
+def test_a_committed_turn_banks_to_its_own_limit_and_no_other_mode_does():
+    """commit_bank_limit_rad (45 deg over a 30 deg bank limit): a committed turn's saturated
+    output is limited to 45 deg, its one-sided continuation too; one side alone before any
+    commitment, the sum and the autopilot keep 30 deg."""
+    from sim3d.controllers.logic import LogicController
+
+    big = 1.0  # a saturated PID, beyond both limits
+    c = LogicController("commit", LIM, commit_bank_limit_rad=math.radians(45.0))
+    cmd, mode = c.command(big, -big, 20.0, 35.0, CLOSING, CLOSING, AP)
+    assert mode is M.COMMIT_RIGHT and cmd == pytest.approx(math.radians(45.0))
+    cmd, mode = c.command(big, 0.0, 20.0, math.inf, CLOSING, 0.0, AP)  # the left side alone
+    assert mode is M.COMMIT_RIGHT and cmd == pytest.approx(math.radians(45.0))
+    fresh = LogicController("commit", LIM, commit_bank_limit_rad=math.radians(45.0))
+    assert fresh.command(big, 0.0, 20.0, math.inf, CLOSING, 0.0, AP) == (LIM, M.LEFT)
+    assert fresh.command(0.0, 0.0, math.inf, math.inf, 0.0, 0.0, big) == (LIM, M.AUTOPILOT)
+    assert fresh.command(big, -0.4, 20.0, 35.0, 0.0, 0.0, AP) == (LIM, M.BOTH_SUM)
+    off = LogicController("commit", LIM)  # off: the bank limit everywhere
+    assert off.command(big, -big, 20.0, 35.0, CLOSING, CLOSING, AP)[0] == pytest.approx(LIM)
+
+
+def test_the_flight_model_is_told_the_largest_bank_the_law_commands():
+    from sim3d.controllers.config import GuidanceConfig
+
+    cfg = GuidanceConfig(bank_limit_deg=40.0, commit_bank_limit_deg=45.0)
+    assert cfg.roll_limit_rad == pytest.approx(math.radians(45.0))
+    assert GuidanceConfig(bank_limit_deg=40.0).roll_limit_rad == pytest.approx(math.radians(40.0))
+    with pytest.raises(ValueError, match="commit_bank_limit_deg"):
+        GuidanceConfig(bank_limit_deg=40.0, commit_bank_limit_deg=35.0)
