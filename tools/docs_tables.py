@@ -760,6 +760,17 @@ def crab_tau() -> str:
     return _paired_table(CRAB_TAU_COMPARE, "`robust_waypoint`", "+ `crab_tau_wind_s = 0.25`")
 
 
+# commit_bank_limit_deg = 45 on robust_waypoint, on its very missions (irregular and calm grid_a).
+BANK_COMPARE = on_waypoint_law("bank45", ("calm", "irregular"))
+
+
+def commit_bank() -> str:
+    """`commit_bank_limit_deg = 45` on top of `robust_waypoint`, on the same missions."""
+    return _paired_table(
+        BANK_COMPARE, "`robust_waypoint`", "+ `commit_bank_limit_deg = 45`", pooled="it"
+    )
+
+
 def commit_closing() -> str:
     """The commitment's variants on top of `robust_track`, on the same missions."""
     return _paired_table(COMMIT_COMPARE, "`robust_track`", "the variant")
@@ -1027,6 +1038,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "commit_upwind"): commit_upwind,
     ("docs/variants.md", "crab_wrap"): crab_wrap,
     ("docs/variants.md", "crab_tau"): crab_tau,
+    ("docs/variants.md", "commit_bank"): commit_bank,
 }
 
 
