@@ -158,9 +158,10 @@ class GuidanceConfig:
     # aircraft weaves between them (there, the sum centres). 0 = any closing.
     commit_closing_mps: float = 0.0
     # A committed turn may bank up to this (deg; 0 = bank_limit_deg, as every other mode): a
-    # turn begun with too little room, at the bank limit, is the commonest collision. 45 deg
-    # at 10 m/s is a 10.2 m radius against 40 deg's 12.2 m, within the airframe's load-factor
-    # limit (52 deg at 10 m/s, aircraft/twinstar/systems/autopilot.xml).
+    # turn begun with too little room, at the bank limit, is irregular's commonest collision.
+    # 45 deg at 10 m/s is a 10.2 m radius against 40 deg's 12.2 m, within the airframe's
+    # load-factor limit (52 deg at 10 m/s, aircraft/twinstar/systems/autopilot.xml). Measured
+    # at 45: even (docs/variants.md, "A committed turn that banks further").
     commit_bank_limit_deg: float = 0.0
     # The side walls' distances (controllers/street.py's traces, needs d_safe_street_fraction)
     # in the commitment: commit_room_tiebreak breaks a tie toward the side with more room
