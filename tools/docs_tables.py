@@ -760,8 +760,8 @@ def crab_tau() -> str:
     return _paired_table(CRAB_TAU_COMPARE, "`robust_waypoint`", "+ `crab_tau_wind_s = 0.25`")
 
 
-# commit_bank_limit_deg = 45 on robust_waypoint, on its very missions (irregular and calm grid_a).
-BANK_COMPARE = on_waypoint_law("bank45", ("calm", "irregular"))
+# commit_bank_limit_deg = 45 on robust_waypoint, on its very missions (three calm distributions).
+BANK_COMPARE = on_waypoint_law("bank45", ("calm", "default_mission", "irregular"))
 
 
 def commit_bank() -> str:
