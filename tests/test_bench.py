@@ -93,6 +93,28 @@ def test_the_instruction_count_is_read_from_callgrind_and_a_bad_window_refused(c
     assert "no_such_law" in capsys.readouterr().err
 
 
+def test_the_split_by_function_reads_each_entry_points_inclusive_count():
+    """callgrind_annotate's inclusive listing: an entry point's own line counts, not a line
+    that merely ends in the same name (an inlined header's share), nor a call line."""
+    tool = _instructions_tool()
+    listing = "\n".join(
+        [
+            "7,392,624,792 (100.0%)  PROGRAM TOTALS",
+            "  807,026,172 (10.92%)  /io/dev/bullet3/examples/pybullet/pybullet.c:"
+            "pybullet_rayTestBatch [/venv/pybullet.cpython-311-x86_64-linux-gnu.so]",
+            "      7,200 ( 0.00%)  /opt/include/python3.11/object.h:pybullet_rayTestBatch",
+            "  192,874,374 ( 2.61%)  ???:JSBSim::FGFDMExec::Run() [/venv/jsbsim/_jsbsim.so]",
+            "  279,130 ( 0.00%)  => /work/sim3d/_kernels.c:pose_rays (600x)",
+            "   12,094,128 ( 0.16%)  /work/sim3d/_kernels.c:pose_rays [/work/sim3d/_kernels.so]",
+        ]
+    )
+    found = tool.parse_inclusive(listing)
+    assert found["pybullet.c:pybullet_rayTestBatch"] == 807_026_172
+    assert found["JSBSim::FGFDMExec::Run()"] == 192_874_374
+    assert found["sim3d/_kernels.c:pose_rays"] == 12_094_128
+    assert found["pybullet.c:pybullet_getClosestPointData"] == 0  # absent
+
+
 def test_the_measured_child_flies_recorded_and_headless():
     """The child process the tool runs under valgrind, without valgrind: both kinds fly."""
     tool = _instructions_tool()
