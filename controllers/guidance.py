@@ -139,24 +139,14 @@ class GuidanceLaw:
         self._clock_s: float | None = None
         self._since_avoidance_s = math.inf  # time since an avoidance PID last acted
         self._phi_ap_prev = 0.0
-        # The low-passed crab angle (track sensing, shaped navigation); None until the first
-        # course, where it starts (below).
-        self._crab_rad: float | None = None
+        self._crab_rad = 0.0  # the low-passed crab angle (track sensing, shaped navigation)
 
     def _shaped_crab(self, crab_rad: float, dt_s: float) -> float:
         """This tick's crab angle (course less heading), low-passed (`_CRAB_TAU_S`) and faded in
         above the deadband: what track sensing pans to (and shaped track navigation steers by),
         so the beams follow a wind's steady crab but not the few degrees of sideslip that come
         and go in every calm-air turn (which, followed, cost missions: docs/variants.md)."""
-        dead = math.radians(self.config.pan_deadband_deg)
-        crab = self._crab_rad
-        if crab is None:
-            # A flight starts trimmed in the moving air mass, at the wind's crab already, so
-            # the low-pass starts there, as a law flying since the launch would have it (from
-            # 0, the beams swept through a second of wind from the nose: docs/variants.md).
-            # A crab inside the deadband is no wind's: 0, as in calm air.
-            crab = math.remainder(crab_rad, 2.0 * math.pi)
-            crab = crab if _fade(crab, dead) > 0.0 else 0.0
+        crab, dead = self._crab_rad, math.radians(self.config.pan_deadband_deg)
         tau_s = _CRAB_TAU_S
         if self.config.crab_tau_wind_s != _CRAB_TAU_S:  # a wind's crab: follow it faster
             tau_s += _fade(crab, dead) * (self.config.crab_tau_wind_s - _CRAB_TAU_S)

@@ -81,16 +81,10 @@ def _pan_after(law, crab_deg: float, seconds: float) -> float:
     return math.degrees(out.pan_cmd_rad)
 
 
-def _calm(law):
-    """`law` after one tick of calm air (no crab), so a crab after it is a step."""
-    _pan_after(law, 0.0, 0.02)
-    return law
-
-
 def test_track_sensing_commands_a_steady_crab_angle():
     """A steady 30 deg crab (a crosswind): the pan command follows it through the 1 s low-pass
     (63 % after 1 s; all of it after 8 s); without track sensing, nothing."""
-    on = lambda: _calm(GuidanceLaw(override_config(track_sensing=True), [[1e3, 0.0]]))  # noqa: E731
+    on = lambda: GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])  # noqa: E731
     assert _pan_after(on(), 30.0, 8.0) == pytest.approx(30.0, abs=0.05)
     assert _pan_after(on(), 30.0, 1.0) == pytest.approx(30.0 * (1 - math.exp(-1)), abs=0.6)
     assert _pan_after(on(), -30.0, 8.0) == pytest.approx(-30.0, abs=0.05)
@@ -122,30 +116,13 @@ def test_a_winds_crab_is_followed_with_its_own_time_constant():
     (0.25 s: 63 % in 0.25 s) instead of the calm-air 1 s (22 % in 0.25 s). Below the deadband
     the 1 s low-pass is untouched, so calm air's sideslip stays off the beams."""
     for tau_s, share in ((0.25, 1 - math.exp(-1)), (1.0, 1 - math.exp(-0.25))):
-        law = _calm(
-            GuidanceLaw(override_config(track_sensing=True, crab_tau_wind_s=tau_s), [[1e3, 0]])
-        )
+        law = GuidanceLaw(override_config(track_sensing=True, crab_tau_wind_s=tau_s), [[1e3, 0]])
         _pan_after(law, 30.0, 20.0)
         assert _pan_after(law, 40.0, 0.25) == pytest.approx(30.0 + 10.0 * share, abs=0.1)
-    calm = _calm(GuidanceLaw(override_config(track_sensing=True, crab_tau_wind_s=0.25), [[1e3, 0]]))
-    reference = _calm(GuidanceLaw(override_config(track_sensing=True), [[1e3, 0]]))
+    calm = GuidanceLaw(override_config(track_sensing=True, crab_tau_wind_s=0.25), [[1e3, 0]])
+    reference = GuidanceLaw(override_config(track_sensing=True), [[1e3, 0]])
     assert _pan_after(calm, 8.0, 0.5) == _pan_after(reference, 8.0, 0.5) == 0.0
     assert calm._crab_rad == reference._crab_rad > math.radians(3.0)  # the same 1 s low-pass
-
-
-@pytest.mark.parametrize(("crab_deg", "pan_deg"), [(30.0, 30.0), (-25.0, -25.0), (4.0, 0.0)])
-def test_a_flight_that_starts_in_a_wind_starts_at_its_crab(crab_deg, pan_deg):
-    """A flight starts trimmed in the moving air mass (sim3d.loop), at the wind's crab
-    already: the first tick pans the beams to it, where a low-pass started at 0 gives 2 % of
-    it and leaves the beams near the nose for a second (grid_a wind run 99: both beams swept
-    across the wall it drifted toward, and the law turned toward it). A crab inside the 5 deg
-    deadband is no wind's: nothing, as before."""
-    law = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
-    assert _pan_after(law, crab_deg, 0.02) == pytest.approx(pan_deg, abs=1e-9)
-    if pan_deg == 0.0:  # calm air's low-pass from 0, so calm flights are as they were
-        assert math.degrees(law._crab_rad) == pytest.approx(0.02 * crab_deg)
-    law.reset()  # and again after a reset
-    assert _pan_after(law, crab_deg, 0.02) == pytest.approx(pan_deg, abs=1e-9)
 
 
 def test_a_course_too_slow_to_know_brings_the_beams_back():
