@@ -760,6 +760,25 @@ def crab_tau() -> str:
     return _paired_table(CRAB_TAU_COMPARE, "`robust_waypoint`", "+ `crab_tau_wind_s = 0.25`")
 
 
+# The crab's low-pass started at the start's crab (commit 8e30227, reverted): robust_waypoint's
+# wind rows flown again (two samples of 5 m/s and one of 7 m/s; calm air's flights unchanged).
+CRAB_START_COMPARE = (
+    *(
+        (f"grid_a, 600 m, 5 m/s wind, light turbulence; root seed {seed}",
+         WHERE / f"wrap_s{seed}_wind_5", "*", WHERE / f"init_s{seed}_wind_5", "*")
+        for seed in (1, 2)
+    ),
+    ("grid_a, 600 m, steady 7 m/s wind", WHERE / "n500_wind_7", "*", WHERE / "init_wind_7", "*"),
+)  # fmt: skip
+
+
+def crab_start() -> str:
+    """robust_waypoint with its crab's low-pass from 0 and from the start's crab."""
+    return _paired_table(
+        CRAB_START_COMPARE, "crab from 0", "from the start's crab", pooled="the start's crab"
+    )
+
+
 # commit_bank_limit_deg = 45 on robust_waypoint, on its very missions (three calm distributions).
 BANK_COMPARE = on_waypoint_law("bank45", ("calm", "default_mission", "irregular"))
 
@@ -1038,6 +1057,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "commit_upwind"): commit_upwind,
     ("docs/variants.md", "crab_wrap"): crab_wrap,
     ("docs/variants.md", "crab_tau"): crab_tau,
+    ("docs/variants.md", "crab_start"): crab_start,
     ("docs/variants.md", "commit_bank"): commit_bank,
 }
 
