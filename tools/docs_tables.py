@@ -344,26 +344,32 @@ def d_safe() -> str:
 
 def headline() -> str:
     """The README's headline: the default law (DEFAULT_PRESET) and the paper's, each setting
-    named by its distribution, the calm figure first and the harder ones beside it."""
+    named by its distribution, the calm figure first and the harder ones beside it; on the
+    missions the variants were judged on and on held-out ones."""
     paper = _rows_by_setting(VARIANTS / "variants_grid_a_3d")["controller_preset=paper"]
     rows = {name: _default_law_rows(name) for name in DEFAULT_LAW}
+    held = {name: _default_law_rows(name, HELD_OUT) for name in HELD_OUT}
     median_s = statistics.median(float(r.time_s) for r in rows["calm"] if r.reached)
+    labels = (
+        ("calm", f"grid_a, calm air, one 600 m leg (median flight {median_s:.0f} s)"),
+        ("default_mission", "grid_a, `sim3d fly`'s own mission (two waypoints, ~1.3 km)"),
+        ("wind_5", "grid_a, 600 m, 5 m/s wind (four directions), light turbulence"),
+        ("wind_7", "grid_a, 600 m, steady 7 m/s wind (four directions)"),
+        ("irregular", "irregular (jittered streets), calm, 600 m"),
+        ("dense", "dense (clutter every 8 m), calm, 600 m"),
+        ("narrow", "narrow (27 m streets, mid-rise), calm, 600 m"),
+        ("old_town", "old_town (crooked 20 m streets, low houses), calm, 600 m"),
+    )
+    table = "\n".join(
+        f"| {label} | {_rate(rows[name])} | {_rate(held[name])} |" for name, label in labels
+    )
     return (
-        f"The default law, `{DEFAULT_PRESET}`, over unseen cities it was not tuned on (root seed\n"
-        '1, 10 m/s, 30 m up; [docs/variants.md](docs/variants.md), "Where users fly"):\n\n'
-        "| distribution | reached [95 % CI] |\n| --- | --- |\n"
-        f"| grid_a, calm air, one 600 m leg | {_rate(rows['calm'])} (median flight "
-        f"{median_s:.0f} s) |\n"
-        f"| grid_a, `sim3d fly`'s own mission (two waypoints, ~1.3 km) | "
-        f"{_rate(rows['default_mission'])} |\n"
-        f"| grid_a, 600 m, 5 m/s wind (four directions), light turbulence | "
-        f"{_rate(rows['wind_5'])} |\n"
-        f"| grid_a, 600 m, steady 7 m/s wind (four directions) | {_rate(rows['wind_7'])} |\n"
-        f"| irregular (jittered streets), calm, 600 m | {_rate(rows['irregular'])} |\n"
-        f"| dense (clutter every 8 m), calm, 600 m | {_rate(rows['dense'])} |\n"
-        f"| narrow (27 m streets, mid-rise), calm, 600 m | {_rate(rows['narrow'])} |\n"
-        f"| old_town (crooked 20 m streets, low houses), calm, 600 m | "
-        f"{_rate(rows['old_town'])} |\n\n"
+        f"The default law, `{DEFAULT_PRESET}`, in cities it was never tuned on (10 m/s, 30 m\n"
+        'up; [docs/variants.md](docs/variants.md), "Where users fly"). Root seed 1 is the\n'
+        "sample its variants were judged on; root seed 2's cities and missions were held out\n"
+        '([docs/variants.md](docs/variants.md), "The missions the law was chosen on"):\n\n'
+        "| distribution | root seed 1 [95 % CI] | held out: root seed 2 |\n| --- | --- | --- |\n"
+        f"{table}\n\n"
         f"The paper's law as published reaches {_rate(paper)} of the calm grid_a missions\n"
         "(rows in `docs/data/variants/variants_grid_a_3d` and `docs/data/where_users_fly`)."
     )
@@ -391,6 +397,10 @@ DEFAULT_PRESET = "robust_waypoint"
 # the wrap_* rows (4 of 1,500 flights differ). Variants flown before the fix keep pairing with
 # WAYPOINT_ROWS, the flights they were flown beside.
 DEFAULT_LAW = {**WAYPOINT_ROWS, "wind_5": ("wrap_s1_wind_5", "*")}
+# The same law on held-out missions: root seed 2's cities and draws, on which no variant was
+# judged (issue 18's seventh session; 5 m/s wind: its seed 2 sample, flown since the wrap fix).
+HELD_OUT = {name: (f"s2_{name}", "*") for name in DEFAULT_LAW}
+HELD_OUT["wind_5"] = ("wrap_s2_wind_5", "*")
 DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
@@ -403,8 +413,8 @@ DEFAULT_LEAD = {
 }
 
 
-def _default_law_rows(name: str) -> list:
-    folder, setting = DEFAULT_LAW[name]
+def _default_law_rows(name: str, rows: dict = DEFAULT_LAW) -> list:
+    folder, setting = rows[name]
     if setting == "*":
         return read_results(WHERE / folder / "results.csv")
     return _rows_by_setting(WHERE / folder)[setting]
@@ -909,18 +919,59 @@ def ray_count_waypoint() -> str:
 
 
 def targets() -> str:
-    """Where the default law stands against the issue's targets."""
+    """Where the default law stands against the issue's targets, on the missions the variants
+    were judged on (root seed 1) and on held-out ones (root seed 2)."""
     lines = [
-        f"| setting | target | `{DEFAULT_PRESET}` [95 % CI] | met |",
-        "| --- | ---: | --- | --- |",
+        f"| setting | target | `{DEFAULT_PRESET}`, root seed 1 [95 % CI] | met | "
+        "held out: root seed 2 [95 % CI] | met |",
+        "| --- | ---: | --- | --- | --- | --- |",
     ]
     folders = []
     for label, target, name in TARGETS:
-        reached = [r.reached for r in _default_law_rows(name)]
-        k, n = sum(reached), len(reached)
-        folders.append(WHERE / DEFAULT_LAW[name][0])
-        met = "yes" if k / n >= target / 100 else "no"
-        lines.append(f"| {label} | >= {target:g} % | {_rate_ci(reached)} of {n} | {met} |")
+        cells = []
+        for rows in (DEFAULT_LAW, HELD_OUT):
+            reached = [r.reached for r in _default_law_rows(name, rows)]
+            folders.append(WHERE / rows[name][0])
+            met = "yes" if sum(reached) / len(reached) >= target / 100 else "no"
+            cells += [f"{_rate_ci(reached)} of {len(reached)}", met]
+        lines.append(f"| {label} | >= {target:g} % | " + " | ".join(cells) + " |")
+    return "\n".join([*lines, "", _code_line(*folders)])
+
+
+SHORT_LABELS = {
+    "calm": "grid_a, calm, 600 m", "default_mission": "grid_a, `sim3d fly`'s mission",
+    "wind_5": "grid_a, 600 m, 5 m/s wind, light turbulence",
+    "wind_7": "grid_a, 600 m, steady 7 m/s wind", "irregular": "irregular, calm, 600 m",
+    "dense": "dense, calm, 600 m", "narrow": "narrow, calm, 600 m",
+    "old_town": "old_town, calm, 600 m",
+}  # fmt: skip
+
+
+def chosen_on() -> str:
+    """The default law's root seed 1 rows split at the missions the variants were judged on
+    (the first 200 of each: 50 a direction in wind) and the rest, beside root seed 2's."""
+    lines = [
+        "| distribution | first 200 of root seed 1 (variants judged on them) | "
+        "the rest of root seed 1 | root seed 2 (held out) |",
+        "| --- | --- | --- | --- |",
+    ]
+    folders = []
+    for name in SHORT_LABELS:
+        rows = _default_law_rows(name)
+        first = 50 if name.startswith("wind") else 200
+        head = [r.reached for r in rows if r.run < first]
+        rest = [r.reached for r in rows if r.run >= first]
+        held = [r.reached for r in _default_law_rows(name, HELD_OUT)]
+        folders += [WHERE / DEFAULT_LAW[name][0], WHERE / HELD_OUT[name][0]]
+        rest_text = f"{_rate_ci(rest)} of {len(rest)}" if rest else "(none: N = 200)"
+        lines.append(
+            f"| {SHORT_LABELS[name]} | {_rate_ci(head)} of {len(head)} | {rest_text} | "
+            f"{_rate_ci(held)} of {len(held)} |"
+        )
+    # A third sample where the held-out one read lowest.
+    third = read_results(WHERE / "s3_irregular" / "results.csv")
+    folders.append(WHERE / "s3_irregular")
+    lines.append(f"| irregular, calm, 600 m; root seed 3 (held out) | | | {_rate(third)} |")
     return "\n".join([*lines, "", _code_line(*folders)])
 
 
@@ -1058,6 +1109,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "crab_wrap"): crab_wrap,
     ("docs/variants.md", "crab_tau"): crab_tau,
     ("docs/variants.md", "crab_start"): crab_start,
+    ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_bank"): commit_bank,
 }
 
