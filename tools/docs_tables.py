@@ -951,7 +951,7 @@ def chosen_on() -> str:
     """The default law's root seed 1 rows split at the missions the variants were judged on
     (the first 200 of each: 50 a direction in wind) and the rest, beside root seed 2's."""
     lines = [
-        "| distribution | first 200 of root seed 1 (variants judged on them) | "
+        "| distribution | first 200 of root seed 1 (most variants judged there) | "
         "the rest of root seed 1 | root seed 2 (held out) |",
         "| --- | --- | --- | --- |",
     ]
