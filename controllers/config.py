@@ -258,8 +258,9 @@ class GuidanceConfig:
 
     @property
     def roll_limit_rad(self) -> float:
-        """The largest roll the law ever commands, radians: the flight model's own limit."""
-        return max(self.bank_limit_rad, self.commit_bank_limit_rad)
+        """The largest roll the law ever commands, radians: the flight model's own limit (the
+        committed turn's, never below the bank limit)."""
+        return self.commit_bank_limit_rad
 
     @property
     def effective_d_safe_m(self) -> float:

@@ -342,6 +342,19 @@ def d_safe() -> str:
 # --- README.md -------------------------------------------------------------------------------
 
 
+# The target distributions as the README's headline names them (DISTRIBUTIONS, below: short).
+HEADLINE_LABELS = {
+    "calm": "grid_a, calm air, one 600 m leg",
+    "default_mission": "grid_a, `sim3d fly`'s own mission (two waypoints, ~1.3 km)",
+    "wind_5": "grid_a, 600 m, 5 m/s wind (four directions), light turbulence",
+    "wind_7": "grid_a, 600 m, steady 7 m/s wind (four directions)",
+    "irregular": "irregular (jittered streets), calm, 600 m",
+    "dense": "dense (clutter every 8 m), calm, 600 m",
+    "narrow": "narrow (27 m streets, mid-rise), calm, 600 m",
+    "old_town": "old_town (crooked 20 m streets, low houses), calm, 600 m",
+}
+
+
 def headline() -> str:
     """The README's headline: the default law (DEFAULT_PRESET) and the paper's, each setting
     named by its distribution, the calm figure first and the harder ones beside it; on the
@@ -350,18 +363,10 @@ def headline() -> str:
     rows = {name: _default_law_rows(name) for name in DEFAULT_LAW}
     held = {name: _default_law_rows(name, HELD_OUT) for name in HELD_OUT}
     median_s = statistics.median(float(r.time_s) for r in rows["calm"] if r.reached)
-    labels = (
-        ("calm", f"grid_a, calm air, one 600 m leg (median flight {median_s:.0f} s)"),
-        ("default_mission", "grid_a, `sim3d fly`'s own mission (two waypoints, ~1.3 km)"),
-        ("wind_5", "grid_a, 600 m, 5 m/s wind (four directions), light turbulence"),
-        ("wind_7", "grid_a, 600 m, steady 7 m/s wind (four directions)"),
-        ("irregular", "irregular (jittered streets), calm, 600 m"),
-        ("dense", "dense (clutter every 8 m), calm, 600 m"),
-        ("narrow", "narrow (27 m streets, mid-rise), calm, 600 m"),
-        ("old_town", "old_town (crooked 20 m streets, low houses), calm, 600 m"),
-    )
+    labels = dict(HEADLINE_LABELS)
+    labels["calm"] += f" (median flight {median_s:.0f} s)"
     table = "\n".join(
-        f"| {label} | {_rate(rows[name])} | {_rate(held[name])} |" for name, label in labels
+        f"| {label} | {_rate(rows[name])} | {_rate(held[name])} |" for name, label in labels.items()
     )
     return (
         f"The default law, `{DEFAULT_PRESET}`, in cities it was never tuned on (10 m/s, 30 m\n"
@@ -929,22 +934,13 @@ def targets() -> str:
     folders = []
     for label, target, name in TARGETS:
         cells = []
-        for rows in (DEFAULT_LAW, HELD_OUT):
-            reached = [r.reached for r in _default_law_rows(name, rows)]
-            folders.append(WHERE / rows[name][0])
-            met = "yes" if sum(reached) / len(reached) >= target / 100 else "no"
-            cells += [f"{_rate_ci(reached)} of {len(reached)}", met]
+        for which in (DEFAULT_LAW, HELD_OUT):
+            rows = _default_law_rows(name, which)
+            folders.append(WHERE / which[name][0])
+            met = "yes" if sum(r.reached for r in rows) / len(rows) >= target / 100 else "no"
+            cells += [_rate(rows), met]
         lines.append(f"| {label} | >= {target:g} % | " + " | ".join(cells) + " |")
     return "\n".join([*lines, "", _code_line(*folders)])
-
-
-SHORT_LABELS = {
-    "calm": "grid_a, calm, 600 m", "default_mission": "grid_a, `sim3d fly`'s mission",
-    "wind_5": "grid_a, 600 m, 5 m/s wind, light turbulence",
-    "wind_7": "grid_a, 600 m, steady 7 m/s wind", "irregular": "irregular, calm, 600 m",
-    "dense": "dense, calm, 600 m", "narrow": "narrow, calm, 600 m",
-    "old_town": "old_town, calm, 600 m",
-}  # fmt: skip
 
 
 def chosen_on() -> str:
@@ -956,17 +952,15 @@ def chosen_on() -> str:
         "| --- | --- | --- | --- |",
     ]
     folders = []
-    for name in SHORT_LABELS:
+    for label, name in DISTRIBUTIONS:
         rows = _default_law_rows(name)
         first = 50 if name.startswith("wind") else 200
-        head = [r.reached for r in rows if r.run < first]
-        rest = [r.reached for r in rows if r.run >= first]
-        held = [r.reached for r in _default_law_rows(name, HELD_OUT)]
+        rest = [r for r in rows if r.run >= first]
         folders += [WHERE / DEFAULT_LAW[name][0], WHERE / HELD_OUT[name][0]]
-        rest_text = f"{_rate_ci(rest)} of {len(rest)}" if rest else "(none: N = 200)"
         lines.append(
-            f"| {SHORT_LABELS[name]} | {_rate_ci(head)} of {len(head)} | {rest_text} | "
-            f"{_rate_ci(held)} of {len(held)} |"
+            f"| {label} | {_rate([r for r in rows if r.run < first])} | "
+            f"{_rate(rest) if rest else '(none: N = 200)'} | "
+            f"{_rate(_default_law_rows(name, HELD_OUT))} |"
         )
     # A third sample where the held-out one read lowest.
     third = read_results(WHERE / "s3_irregular" / "results.csv")
