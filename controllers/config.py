@@ -163,6 +163,15 @@ class GuidanceConfig:
     # load-factor limit (52 deg at 10 m/s, aircraft/twinstar/systems/autopilot.xml). Measured
     # at 45: even (docs/variants.md, "A committed turn that banks further").
     commit_bank_limit_deg: float = 0.0
+    # A committed turn banks to its limit at once while both sides act (False: the larger PID
+    # output, which reaches the limit only 17.5 m inside D_safe at kp 0.04): a wall ahead is
+    # then turned from with the whole room the beams found, not the room left once the error
+    # has grown (docs/variants.md, "A committed turn at full bank").
+    commit_full_bank: bool = False
+    # A commitment holds this long (s, 0 = off) against one side alone asking the other way:
+    # in a gap narrower than two turn radii a turn reversed after a fraction of a second has
+    # spent the room both ways (docs/variants.md, "A commitment that holds").
+    commit_hold_s: float = 0.0
     # The side walls' distances (controllers/street.py's traces, needs d_safe_street_fraction)
     # in the commitment: commit_room_tiebreak breaks a tie toward the side with more room
     # instead of the autopilot's wish; commit_min_room_m (m, 0 = off): never commit toward a
@@ -338,6 +347,12 @@ class GuidanceConfig:
                  <= self.commit_bank_limit_deg <= 60.0),
             f"0 (off) or a bank in [bank_limit_deg = {self.bank_limit_deg:g}, 60] degrees",
         )  # fmt: skip
+        require(
+            "commit_hold_s",
+            self.commit_hold_s,
+            finite(self.commit_hold_s) and self.commit_hold_s >= 0.0,
+            "a time >= 0 s (0 = off)",
+        )
         for name in ("rate_horizon_m", "autopilot_roll_rate_radps"):
             v = getattr(self, name)
             require(name, v, isinstance(v, int | float) and v > 0.0, "a number > 0 (inf = off)")
@@ -350,6 +365,7 @@ class GuidanceConfig:
             "track_navigation_shaped",
             "follow_agreeing_autopilot",
             "commit_room_tiebreak",
+            "commit_full_bank",
         ):
             v = getattr(self, name)
             require(name, v, isinstance(v, bool), "true or false")

@@ -115,6 +115,7 @@ class GuidanceLaw:
         self.logic = LogicController(
             cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m, cfg.commit_closing_mps,
             cfg.commit_room_tiebreak, cfg.commit_min_room_m, cfg.commit_bank_limit_rad,
+            cfg.commit_full_bank, cfg.commit_hold_s,
         )  # fmt: skip
         self.health = BeamHealthMonitor(cfg.health)
         self._street = None
@@ -314,6 +315,7 @@ class GuidanceLaw:
             phi_ap,
             *room,
             upwind_m,
+            self._clock_s or 0.0,
         )
         if cfg.follow_agreeing_autopilot:
             cmd = follow_agreeing_autopilot(cmd, left.pid_output_rad, right.pid_output_rad, phi_ap)

@@ -35,6 +35,7 @@ success rates of both are measured by a sweep over many cities.
 from __future__ import annotations
 
 import enum
+import math
 
 
 class LogicMode(enum.IntEnum):
@@ -111,6 +112,8 @@ class LogicController:
         commit_room_tiebreak: bool = False,
         commit_min_room_m: float = 0.0,
         commit_bank_limit_rad: float = 0.0,
+        commit_full_bank: bool = False,
+        commit_hold_s: float = 0.0,
     ) -> None:
         if policy not in ("sum", "nearest", "commit"):
             raise ValueError(f"logic_policy = {policy!r}: expected 'sum', 'nearest' or 'commit'")
@@ -118,10 +121,13 @@ class LogicController:
         self.commit_closing_mps = commit_closing_mps  # both must close faster to commit
         self.commit_room_tiebreak, self.commit_min_room_m = commit_room_tiebreak, commit_min_room_m
         self.commit_bank_limit_rad = max(commit_bank_limit_rad, bank_limit_rad)
+        self.commit_full_bank = commit_full_bank  # a commitment banks to its limit at once
+        self.commit_hold_s = commit_hold_s  # a commitment outlasts a reversal this long (s)
         self.reset()
 
     def reset(self) -> None:
         self._turn_sign = 0.0  # +1 committed right, -1 committed left, 0 none
+        self._commit_time_s = -math.inf  # when the commitment began (s)
 
     def command(
         self,
@@ -135,6 +141,7 @@ class LogicController:
         room_left_m: float = float("inf"),
         room_right_m: float = float("inf"),
         upwind_m: float = 0.0,
+        time_s: float = 0.0,
     ) -> tuple[float, LogicMode]:
         if self.policy != "commit":
             return logic_command(
@@ -152,18 +159,27 @@ class LogicController:
                     room_left_m,
                     room_right_m,
                 )
+                self._commit_time_s = time_s
             if self._turn_sign != 0.0:
-                magnitude = max(abs(u_left_rad), abs(u_right_rad))
+                magnitude = (
+                    self.commit_bank_limit_rad
+                    if self.commit_full_bank
+                    else max(abs(u_left_rad), abs(u_right_rad))
+                )
                 cmd = self._turn_sign * magnitude
                 mode = LogicMode.COMMIT_RIGHT if self._turn_sign > 0 else LogicMode.COMMIT_LEFT
                 return self._limit(cmd, self.commit_bank_limit_rad), mode
             return self._limit(u_left_rad + u_right_rad), LogicMode.BOTH_SUM
         if not left and not right:
-            self._turn_sign = 0.0
+            if time_s - self._commit_time_s >= self.commit_hold_s:
+                self._turn_sign = 0.0  # (held, the side is kept for the next commitment)
             return self._limit(phi_ap_rad), LogicMode.AUTOPILOT
         u = u_left_rad if left else u_right_rad
         if self._turn_sign != 0.0 and u * self._turn_sign < 0.0:
-            self._turn_sign = 0.0  # the one obstacle left now asks for the other way
+            if time_s - self._commit_time_s < self.commit_hold_s:
+                u = -u  # held: the turn goes on its way, as hard as the one side asks
+            else:
+                self._turn_sign = 0.0  # the one obstacle left now asks for the other way
         if self._turn_sign != 0.0:
             mode = LogicMode.COMMIT_RIGHT if self._turn_sign > 0 else LogicMode.COMMIT_LEFT
             return self._limit(u, self.commit_bank_limit_rad), mode

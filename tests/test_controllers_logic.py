@@ -213,3 +213,51 @@ def test_the_flight_model_is_told_the_largest_bank_the_law_commands():
     assert GuidanceConfig(bank_limit_deg=40.0).roll_limit_rad == pytest.approx(math.radians(40.0))
     with pytest.raises(ValueError, match="commit_bank_limit_deg"):
         GuidanceConfig(bank_limit_deg=40.0, commit_bank_limit_deg=35.0)
+
+
+def test_a_full_bank_commitment_banks_to_its_limit_while_both_sides_act():
+    """commit_full_bank: the committed turn commands the commit limit whatever the outputs
+    (0.2 and -0.1 rad here); once one side alone acts it follows that side's output again;
+    the sum and one side before a commitment are unchanged. Off: the larger output."""
+    from sim3d.controllers.logic import LogicController
+
+    c = LogicController("commit", LIM, commit_full_bank=True)
+    assert c.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP) == (LIM, M.COMMIT_RIGHT)
+    assert c.command(0.15, 0.0, 25.0, math.inf, CLOSING, 0.0, AP) == (
+        pytest.approx(0.15),
+        M.COMMIT_RIGHT,
+    )
+    fresh = LogicController("commit", LIM, commit_full_bank=True)
+    assert fresh.command(0.2, 0.0, 20.0, math.inf, CLOSING, 0.0, AP) == (0.2, M.LEFT)
+    assert fresh.command(0.2, -0.15, 20.0, 25.0, CLOSING, 1.0, AP) == (
+        pytest.approx(0.05),
+        M.BOTH_SUM,
+    )
+    off = LogicController("commit", LIM)
+    assert off.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP) == (0.2, M.COMMIT_RIGHT)
+
+
+def test_a_held_commitment_outlasts_a_reversal_until_its_hold_ends():
+    """commit_hold_s = 1: committed right at t = 10 s; at 10.4 s the right side alone asks for
+    a left turn (-0.2 rad) and the turn goes on right at 0.2 rad; a tick with nothing acting
+    keeps the side, so the next dead end at 10.6 s (right side now nearer) goes on right too.
+    At 11.2 s, past the hold, the reversal releases it. Off (0 s), it releases at once."""
+    from sim3d.controllers.logic import LogicController
+
+    held = LogicController("commit", LIM, commit_hold_s=1.0)
+    assert held.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP, time_s=10.0)[1] is (
+        M.COMMIT_RIGHT
+    )
+    reverse = (0.0, -0.2, math.inf, 25.0, 0.0, CLOSING, AP)
+    assert held.command(*reverse, time_s=10.4) == (pytest.approx(0.2), M.COMMIT_RIGHT)
+    assert held.command(0.0, 0.0, math.inf, math.inf, 0.0, 0.0, AP, time_s=10.5) == (
+        AP,
+        M.AUTOPILOT,
+    )
+    assert held.command(0.1, -0.2, 40.0, 20.0, CLOSING, CLOSING, AP, time_s=10.6)[1] is (
+        M.COMMIT_RIGHT
+    )
+    assert held.command(*reverse, time_s=11.2) == (pytest.approx(-0.2), M.RIGHT)
+    off = LogicController("commit", LIM)
+    off.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP, time_s=10.0)
+    assert off.command(*reverse, time_s=10.4) == (pytest.approx(-0.2), M.RIGHT)
