@@ -26,7 +26,8 @@ yes         yes         ``commit``          a variant (docs/variants.md): while 
 The commitment's side may also weigh what the beams ahead do not show (variants, off by
 default; docs/variants.md): the side walls' room beside the aircraft (`commit_min_room_m`,
 `commit_room_tiebreak`) and a crosswind's drift (`upwind_m`: the upwind side's obstacle
-counts that much farther).
+counts that much farther). Once made, it may hold against one side alone asking the other way
+for `commit_hold_s` after it began, and bank to its limit at once (`commit_full_bank`).
 
 The result is limited to the bank limit. The default policy (`sum`) is provisional until the
 success rates of both are measured by a sweep over many cities.

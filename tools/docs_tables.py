@@ -833,11 +833,53 @@ def closing_only() -> str:
     return _paired_table(CLOSING_COMPARE, "`robust_track`", "+ `closing_only_m = 35`")
 
 
-def _paired_table(compare, base_name: str, new_name: str, pooled: str = "") -> str:
+# The two commitment switches on robust_waypoint's missions: irregular on three root seeds
+# (seed 2's failures were where the switches were designed), each other distribution on its
+# held-out root seed 2 rows (their first 200; 50 a direction in wind).
+def _on_three_seeds(prefix: str, seeds: tuple[int, ...], others: tuple[str, ...] = ()) -> tuple:
+    irregular = {1: WHERE / "n500_irregular", 2: WHERE / "s2_irregular", 3: WHERE / "s3_irregular"}
+    rows = [
+        (f"irregular, calm, 600 m; root seed {seed}", irregular[seed], "*",
+         WHERE / f"{prefix}_s{seed}_irregular", "*")
+        for seed in seeds
+    ]  # fmt: skip
+    rows += [
+        (f"{label}; root seed 2", WHERE / HELD_OUT[name][0], "*",
+         WHERE / f"{prefix}_s2_{name}", "*", "first")
+        for label, name in DISTRIBUTIONS
+        if name in others
+    ]  # fmt: skip
+    return tuple(rows)
+
+
+COMMIT_HOLD_COMPARE = _on_three_seeds("hold1", (1, 2, 3))
+FULL_BANK_COMPARE = _on_three_seeds("fullbank", (2, 3))
+
+
+def commit_hold() -> str:
+    """`commit_hold_s = 1` on top of `robust_waypoint`, on the same missions."""
+    return _paired_table(
+        COMMIT_HOLD_COMPARE, "`robust_waypoint`", "+ `commit_hold_s = 1`", pooled="the hold",
+        where="the root seed named",
+    )  # fmt: skip
+
+
+def commit_full_bank() -> str:
+    """`commit_full_bank` on top of `robust_waypoint`, on the same missions."""
+    return _paired_table(
+        FULL_BANK_COMPARE, "`robust_waypoint`", "+ `commit_full_bank`", pooled="full bank",
+        where="the root seed named",
+    )  # fmt: skip
+
+
+def _paired_table(
+    compare, base_name: str, new_name: str, pooled: str = "", where: str = "root seed 1"
+) -> str:
     """One row per (label, base folder, setting, new folder, setting) on the same missions;
-    `pooled` names the new side in a line pooling every row's missions (none if empty)."""
+    `pooled` names the new side in a line pooling every row's missions (none if empty);
+    `where` the root seed in the header (each row's label names it where they differ)."""
     lines = [
-        f"| where (unseen cities, root seed 1, 10 m/s) | N | {base_name} | {new_name} | "
+        f"| where (unseen cities, {where}, 10 m/s) | N | {base_name} | {new_name} | "
         "gained / lost | p |",
         "| --- | ---: | --- | --- | --- | ---: |",
     ]
@@ -1109,6 +1151,8 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "crab_tau"): crab_tau,
     ("docs/variants.md", "crab_start"): crab_start,
     ("docs/variants.md", "chosen_on"): chosen_on,
+    ("docs/variants.md", "commit_hold"): commit_hold,
+    ("docs/variants.md", "commit_full_bank"): commit_full_bank,
     ("docs/variants.md", "commit_bank"): commit_bank,
 }
 
