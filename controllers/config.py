@@ -166,11 +166,11 @@ class GuidanceConfig:
     # A committed turn banks to its limit at once while both sides act (False: the larger PID
     # output, which reaches the limit only 17.5 m inside D_safe at kp 0.04): a wall ahead is
     # then turned from with the whole room the beams found, not the room left once the error
-    # has grown (docs/variants.md, "A committed turn at full bank").
+    # has grown (docs/variants.md, "A commitment at full bank, a commitment that holds").
     commit_full_bank: bool = False
     # A commitment holds this long (s, 0 = off) against one side alone asking the other way:
     # in a gap narrower than two turn radii a turn reversed after a fraction of a second has
-    # spent the room both ways (docs/variants.md, "A commitment that holds").
+    # spent the room both ways (docs/variants.md, the same section).
     commit_hold_s: float = 0.0
     # The side walls' distances (controllers/street.py's traces, needs d_safe_street_fraction)
     # in the commitment: commit_room_tiebreak breaks a tie toward the side with more room

@@ -173,7 +173,7 @@ class LogicController:
             return self._limit(u_left_rad + u_right_rad), LogicMode.BOTH_SUM
         if not left and not right:
             if time_s - self._commit_time_s >= self.commit_hold_s:
-                self._turn_sign = 0.0  # (held, the side is kept for the next commitment)
+                self._turn_sign = 0.0  # released; within a hold the side is kept
             return self._limit(phi_ap_rad), LogicMode.AUTOPILOT
         u = u_left_rad if left else u_right_rad
         if self._turn_sign != 0.0 and u * self._turn_sign < 0.0:

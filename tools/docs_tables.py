@@ -833,11 +833,11 @@ def closing_only() -> str:
     return _paired_table(CLOSING_COMPARE, "`robust_track`", "+ `closing_only_m = 35`")
 
 
-# The two commitment switches on robust_waypoint's missions: irregular on three root seeds
-# (seed 2's failures were where the switches were designed), each other distribution on its
-# held-out root seed 2 rows (their first 200; 50 a direction in wind).
+# The two commitment switches on robust_waypoint's missions: irregular on root seeds 1-4 (the
+# switches were designed on seed 2's failures; the default law was chosen on seed 1's), each
+# other distribution on its held-out root seed 2 rows (their first 200; 50 a direction in wind).
 def _on_three_seeds(prefix: str, seeds: tuple[int, ...], others: tuple[str, ...] = ()) -> tuple:
-    irregular = {1: WHERE / "n500_irregular", 2: WHERE / "s2_irregular", 3: WHERE / "s3_irregular"}
+    irregular = {1: WHERE / "n500_irregular", **{k: WHERE / f"s{k}_irregular" for k in (2, 3, 4)}}
     rows = [
         (f"irregular, calm, 600 m; root seed {seed}", irregular[seed], "*",
          WHERE / f"{prefix}_s{seed}_irregular", "*")
