@@ -853,7 +853,7 @@ def _on_three_seeds(prefix: str, seeds: tuple[int, ...], others: tuple[str, ...]
 
 
 COMMIT_HOLD_COMPARE = _on_three_seeds("hold1", (1, 2, 3))
-FULL_BANK_COMPARE = _on_three_seeds("fullbank", (1, 2, 3))
+FULL_BANK_COMPARE = _on_three_seeds("fullbank", (1, 2, 3, 4), ("wind_5",))
 
 
 def commit_hold() -> str:
