@@ -856,6 +856,18 @@ COMMIT_HOLD_COMPARE = _on_three_seeds("hold1", (1, 2, 3))
 FULL_BANK_COMPARE = _on_three_seeds("fullbank", (1, 2, 3, 4), ("wind_5",))
 
 
+# A change that leaves the law alone (range noise 0.100 -> 0.101 m), on irregular root seed 1.
+REROLL_COMPARE = (
+    ("irregular, calm, 600 m; root seed 1", WHERE / "n500_irregular", "*",
+     WHERE / "noise101_s1_irregular", "*"),
+)  # fmt: skip
+
+
+def reroll() -> str:
+    """The default law with its range noise 1 % larger: a re-roll, on the same missions."""
+    return _paired_table(REROLL_COMPARE, "`robust_waypoint`", "range noise 0.101 m")
+
+
 def commit_hold() -> str:
     """`commit_hold_s = 1` on top of `robust_waypoint`, on the same missions."""
     return _paired_table(
@@ -1153,6 +1165,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
+    ("docs/variants.md", "reroll"): reroll,
     ("docs/variants.md", "commit_bank"): commit_bank,
 }
 
