@@ -836,7 +836,7 @@ def closing_only() -> str:
 # The two commitment switches on robust_waypoint's missions: irregular on root seeds 1-4 (the
 # switches were designed on seed 2's failures; the default law was chosen on seed 1's), each
 # other distribution on its held-out root seed 2 rows (their first 200; 50 a direction in wind).
-def _on_three_seeds(prefix: str, seeds: tuple[int, ...], others: tuple[str, ...] = ()) -> tuple:
+def _on_irregular_seeds(prefix: str, seeds: tuple[int, ...], others: tuple[str, ...] = ()) -> tuple:
     irregular = {1: WHERE / "n500_irregular", **{k: WHERE / f"s{k}_irregular" for k in (2, 3, 4)}}
     rows = [
         (f"irregular, calm, 600 m; root seed {seed}", irregular[seed], "*",
@@ -852,8 +852,8 @@ def _on_three_seeds(prefix: str, seeds: tuple[int, ...], others: tuple[str, ...]
     return tuple(rows)
 
 
-COMMIT_HOLD_COMPARE = _on_three_seeds("hold1", (1, 2, 3))
-FULL_BANK_COMPARE = _on_three_seeds("fullbank", (1, 2, 3, 4), ("wind_5",))
+COMMIT_HOLD_COMPARE = _on_irregular_seeds("hold1", (1, 2, 3))
+FULL_BANK_COMPARE = _on_irregular_seeds("fullbank", (1, 2, 3, 4), ("wind_5",))
 
 
 # A change that leaves the law alone (range noise 0.100 -> 0.101 m), on irregular root seed 1.
