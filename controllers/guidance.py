@@ -315,7 +315,7 @@ class GuidanceLaw:
             phi_ap,
             *room,
             upwind_m,
-            self._clock_s or 0.0,
+            self._clock_s,
         )
         if cfg.follow_agreeing_autopilot:
             cmd = follow_agreeing_autopilot(cmd, left.pid_output_rad, right.pid_output_rad, phi_ap)

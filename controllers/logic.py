@@ -142,7 +142,7 @@ class LogicController:
         room_left_m: float = float("inf"),
         room_right_m: float = float("inf"),
         upwind_m: float = 0.0,
-        time_s: float = 0.0,
+        time_s: float | None = None,
     ) -> tuple[float, LogicMode]:
         if self.policy != "commit":
             return logic_command(
@@ -160,7 +160,7 @@ class LogicController:
                     room_left_m,
                     room_right_m,
                 )
-                self._commit_time_s = time_s
+                self._commit_time_s = -math.inf if time_s is None else time_s
             if self._turn_sign != 0.0:
                 magnitude = (
                     self.commit_bank_limit_rad
@@ -171,14 +171,15 @@ class LogicController:
                 mode = LogicMode.COMMIT_RIGHT if self._turn_sign > 0 else LogicMode.COMMIT_LEFT
                 return self._limit(cmd, self.commit_bank_limit_rad), mode
             return self._limit(u_left_rad + u_right_rad), LogicMode.BOTH_SUM
+        held = time_s is not None and time_s - self._commit_time_s < self.commit_hold_s
         if not left and not right:
-            if time_s - self._commit_time_s >= self.commit_hold_s:
+            if not held:
                 self._turn_sign = 0.0  # released; within a hold the side is kept
             return self._limit(phi_ap_rad), LogicMode.AUTOPILOT
         u = u_left_rad if left else u_right_rad
         if self._turn_sign != 0.0 and u * self._turn_sign < 0.0:
-            if time_s - self._commit_time_s < self.commit_hold_s:
-                u = -u  # held: the turn goes on its way, as hard as the one side asks
+            if held:  # the turn goes on its way, as hard as the one side asks
+                u = -u
             else:
                 self._turn_sign = 0.0  # the one obstacle left now asks for the other way
         if self._turn_sign != 0.0:

@@ -241,7 +241,8 @@ def test_a_held_commitment_outlasts_a_reversal_until_its_hold_ends():
     """commit_hold_s = 1: committed right at t = 10 s; at 10.4 s the right side alone asks for
     a left turn (-0.2 rad) and the turn goes on right at 0.2 rad; a tick with nothing acting
     keeps the side, so the next dead end at 10.6 s (right side now nearer) goes on right too.
-    At 11.2 s, past the hold, the reversal releases it. Off (0 s), it releases at once."""
+    At 11.2 s, past the hold, the reversal releases it. Off (0 s), or with no clock given, it
+    releases at once."""
     from sim3d.controllers.logic import LogicController
 
     held = LogicController("commit", LIM, commit_hold_s=1.0)
@@ -261,3 +262,6 @@ def test_a_held_commitment_outlasts_a_reversal_until_its_hold_ends():
     off = LogicController("commit", LIM)
     off.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP, time_s=10.0)
     assert off.command(*reverse, time_s=10.4) == (pytest.approx(-0.2), M.RIGHT)
+    untimed = LogicController("commit", LIM, commit_hold_s=1.0)  # no clock given: no hold
+    untimed.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP)
+    assert untimed.command(*reverse) == (pytest.approx(-0.2), M.RIGHT)
