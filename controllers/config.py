@@ -178,6 +178,10 @@ class GuidanceConfig:
     # side wall nearer than this while the other side has more room.
     commit_room_tiebreak: bool = False
     commit_min_room_m: float = 0.0
+    # The commitment never turns a way whose path (a committed-bank arc, controllers/
+    # turn_room.py) passes nearer than this (m, 0 = off) to a wall the beams saw in the last
+    # few seconds, while the other way's passes farther.
+    commit_turn_room_m: float = 0.0
     # A crosswind in the commitment (s, 0 = off): the upwind side's obstacle counts the
     # crosswind (GPS ground speed x sin of the shaped crab angle) times this farther, the drift
     # a turn downwind takes over that long; about 2 s is a 90 degree turn at the bank limit.
@@ -313,6 +317,7 @@ class GuidanceConfig:
             "commit_tie_m",
             "commit_closing_mps",
             "commit_min_room_m",
+            "commit_turn_room_m",
             "commit_upwind_s",
             "return_delay_s",
             "d_safe_turn_radii",

@@ -23,6 +23,7 @@ from .health import BeamHealthMonitor, BeamStatus
 from .logic import LogicController, LogicMode, follow_agreeing_autopilot
 from .pid import PID
 from .street import StreetSafeDistance
+from .turn_room import TurnRoom
 from .waypoint import HeadingAutopilot, WaypointList
 
 # Below this ground speed the course is undefined: track navigation falls back on the heading.
@@ -115,9 +116,12 @@ class GuidanceLaw:
         self.logic = LogicController(
             cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m, cfg.commit_closing_mps,
             cfg.commit_room_tiebreak, cfg.commit_min_room_m, cfg.commit_bank_limit_rad,
-            cfg.commit_full_bank, cfg.commit_hold_s,
+            cfg.commit_full_bank, cfg.commit_hold_s, cfg.commit_turn_room_m,
         )  # fmt: skip
         self.health = BeamHealthMonitor(cfg.health)
+        self._turn_room = None
+        if cfg.commit_turn_room_m > 0.0:
+            self._turn_room = TurnRoom(cfg.airspeed_cmd_mps, cfg.commit_bank_limit_rad)
         self._street = None
         if cfg.d_safe_street_fraction > 0.0:
             self._street = StreetSafeDistance(
@@ -133,6 +137,8 @@ class GuidanceLaw:
         self.autopilot.reset()
         for part in (*self._filters, *self._conditioners, *self._pids, self.logic, self.health):
             part.reset()
+        if self._turn_room is not None:
+            self._turn_room.reset()
         if self._street is not None:
             self._street.reset()
             for cond in self._conditioners:
@@ -275,13 +281,19 @@ class GuidanceLaw:
         left, right = beams
         d_safe_m = self._conditioners[0].d_safe_m
         next_d_safe_m = cfg.effective_d_safe_m
+        hits = tuple(
+            (b.x_level_m, b.y_level_m) if b.obstacle_m < math.inf else (math.inf,) * 2
+            for b in (left, right)
+        )
+        turn_room = None
+        if self._turn_room is not None:
+            self._turn_room.remember(self._clock_s or 0.0, hits, north, east, heading_rad)
+            track_rad = heading_rad if course_rad is None else course_rad
+            turn_room = lambda: self._turn_room.clearance_m(north, east, track_rad)  # noqa: E731
         if self._street is not None:  # next tick's D_safe, from this tick's walls
             next_d_safe_m = self._street.update(
                 self._clock_s or 0.0,
-                tuple(
-                    (b.x_level_m, b.y_level_m) if b.obstacle_m < math.inf else (math.inf,) * 2
-                    for b in (left, right)
-                ),
+                hits,
                 north, east, heading_rad, heading_rad if course_rad is None else course_rad,
                 dt_s,
             )  # fmt: skip
@@ -316,6 +328,7 @@ class GuidanceLaw:
             *room,
             upwind_m,
             self._clock_s,
+            turn_room,
         )
         if cfg.follow_agreeing_autopilot:
             cmd = follow_agreeing_autopilot(cmd, left.pid_output_rad, right.pid_output_rad, phi_ap)

@@ -37,6 +37,7 @@ from __future__ import annotations
 
 import enum
 import math
+from collections.abc import Callable
 
 
 class LogicMode(enum.IntEnum):
@@ -115,6 +116,7 @@ class LogicController:
         commit_bank_limit_rad: float = 0.0,
         commit_full_bank: bool = False,
         commit_hold_s: float = 0.0,
+        commit_turn_room_m: float = 0.0,
     ) -> None:
         if policy not in ("sum", "nearest", "commit"):
             raise ValueError(f"logic_policy = {policy!r}: expected 'sum', 'nearest' or 'commit'")
@@ -124,6 +126,7 @@ class LogicController:
         self.commit_bank_limit_rad = max(commit_bank_limit_rad, bank_limit_rad)
         self.commit_full_bank = commit_full_bank  # a commitment banks to its limit at once
         self.commit_hold_s = commit_hold_s  # a commitment outlasts a reversal this long (s)
+        self.commit_turn_room_m = commit_turn_room_m  # a turn's clearance it needs (m, 0 = any)
         self.reset()
 
     def reset(self) -> None:
@@ -143,6 +146,7 @@ class LogicController:
         room_right_m: float = float("inf"),
         upwind_m: float = 0.0,
         time_s: float | None = None,
+        turn_room_m: Callable[[], tuple[float, float]] | None = None,
     ) -> tuple[float, LogicMode]:
         if self.policy != "commit":
             return logic_command(
@@ -159,6 +163,7 @@ class LogicController:
                     phi_ap_rad,
                     room_left_m,
                     room_right_m,
+                    turn_room_m,
                 )
                 self._commit_time_s = -math.inf if time_s is None else time_s
             if self._turn_sign != 0.0:
@@ -194,12 +199,20 @@ class LogicController:
         phi_ap_rad: float,
         room_left_m: float = float("inf"),
         room_right_m: float = float("inf"),
+        turn_room_m: Callable[[], tuple[float, float]] | None = None,
     ) -> float:
         floor = self.commit_min_room_m
         if floor > 0.0:  # never into a side wall nearer than a turn needs, if the other has more
             if room_left_m < floor and room_right_m > room_left_m:
                 return 1.0
             if room_right_m < floor and room_left_m > room_right_m:
+                return -1.0
+        need = self.commit_turn_room_m
+        if need > 0.0 and turn_room_m is not None:  # never into a turn with less, if the other
+            left_m, right_m = turn_room_m()  # has more (measured only here: it costs)
+            if left_m < need and right_m > left_m:
+                return 1.0
+            if right_m < need and left_m > right_m:
                 return -1.0
         if d_left_m < d_right_m - self.commit_tie_m:
             return 1.0  # the left obstacle is nearer: turn right

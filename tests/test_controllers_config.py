@@ -54,6 +54,8 @@ def test_unknown_preset_lists_the_names():
         (GuidanceConfig, "commit_hold_s", -1.0),
         (GuidanceConfig, "commit_hold_s", math.inf),
         (GuidanceConfig, "commit_full_bank", 1),
+        (GuidanceConfig, "commit_turn_room_m", -1.0),
+        (GuidanceConfig, "commit_turn_room_m", math.inf),
         (FilterConfig, "kind", "median"),
         (FilterConfig, "confirm_pulses", 0),
         (FilterConfig, "range_sigma_m", math.nan),

@@ -324,3 +324,17 @@ def test_d_safe_near_a_waypoint_leaves_a_wall_beyond_it_alone(margin_m):
     assert run(GuidanceLaw(cfg, FAR_WP), 40.0, math.nan).d_safe_m == 50.0
     at = run(GuidanceLaw(cfg, [[25.0, 0.0]]), 20.0, math.nan)
     assert at.d_safe_m == (25.0 if margin_m else 50.0)
+
+
+def test_turn_room_remembers_the_law_s_own_obstacle_hits():
+    """commit_turn_room_m on: a wall 20 m along the right beam (7 m right, 19 m ahead) sits on
+    the right turn's path at the paper's 30 deg (17.7 m radius), not the left's; the ground is
+    not remembered; reset forgets."""
+    cfg = dataclasses.replace(PAPER, logic_policy="commit", commit_turn_room_m=4.0)
+    law = GuidanceLaw(cfg, FAR_WP)
+    run(law, math.nan, 20.0)
+    left_m, right_m = law._turn_room.clearance_m(0.0, 0.0, 0.0)
+    assert right_m < 1.0 < 4.0 < left_m
+    law.reset()
+    run(law, math.nan, 90.0 * 0.999, roll=math.radians(30.0), agl=15.0)  # the ground
+    assert law._turn_room.clearance_m(0.0, 0.0, 0.0) == (math.inf, math.inf)

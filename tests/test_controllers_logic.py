@@ -265,3 +265,32 @@ def test_a_held_commitment_outlasts_a_reversal_until_its_hold_ends():
     untimed = LogicController("commit", LIM, commit_hold_s=1.0)  # no clock given: no hold
     untimed.command(0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP)
     assert untimed.command(*reverse) == (pytest.approx(-0.2), M.RIGHT)
+
+
+def test_a_commitment_with_turn_room_never_turns_into_a_blocked_turn():
+    """commit_turn_room_m = 4: the left obstacle is nearer (turn right), but the right turn's
+    path passes 1 m from a remembered wall and the left's 10 m: it turns left. When both have
+    room, or the blocked side has more than the other, or off, the nearer obstacle decides; the
+    room is measured only when a commitment is chosen."""
+    from sim3d.controllers.logic import LogicController
+
+    calls = []
+
+    def room(left_m, right_m):
+        def measure():
+            calls.append(1)
+            return left_m, right_m
+
+        return measure
+
+    both = (0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP)
+    on = LogicController("commit", LIM, commit_turn_room_m=4.0)
+    assert on.command(*both, turn_room_m=room(10.0, 1.0))[1] is M.COMMIT_LEFT
+    assert on.command(*both, turn_room_m=room(10.0, 1.0))[1] is M.COMMIT_LEFT  # kept
+    assert len(calls) == 1
+    for left_m, right_m in ((10.0, 5.0), (0.5, 1.0)):
+        fresh = LogicController("commit", LIM, commit_turn_room_m=4.0)
+        assert fresh.command(*both, turn_room_m=room(left_m, right_m))[1] is M.COMMIT_RIGHT
+    off = LogicController("commit", LIM)
+    assert off.command(*both, turn_room_m=room(10.0, 1.0))[1] is M.COMMIT_RIGHT
+    assert len(calls) == 3  # off: never measured
