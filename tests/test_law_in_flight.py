@@ -84,3 +84,34 @@ def test_the_upwind_commitment_turns_into_the_wind_where_a_downwind_turn_meets_a
     assert flight.result.outcome.value == outcome
     if outcome == "collision":
         assert flight.result.metrics.time_s == pytest.approx(10.4)
+
+
+# irregular, calm, run 39 of docs/data/where_users_fly/s2_irregular (root seed 2): a start in
+# the district's north-east corner, heading south-west into it.
+IRREGULAR_RUN_39 = {
+    "seed": 3875138861,
+    "mission.start_north_m": 844.6110589860507,
+    "mission.start_east_m": 874.7319611959483,
+    "mission.heading_deg": 241.0774806628,
+    "mission.altitude_m": 30.0,
+    "mission.waypoints": [[556.8733000205291, 353.97976901291497]],
+    "mission.time_limit_s": 12.0,
+}
+
+
+@pytest.mark.parametrize(("turn_room_m", "outcome"), [(0.0, "collision"), (8.0, "timeout")])
+def test_the_turn_room_commits_to_the_turn_the_remembered_walls_leave_room_for(
+    turn_room_m, outcome
+):
+    """The fourth commitment: the left obstacle is the farther (24.6 m against 19.0), so the
+    law turns left, and meets a building at 8.96 s; with commit_turn_room_m = 8 the left turn's
+    path passes 0.2 m from a wall the beams saw in the last 5 s and the right's 1.4 m, so it
+    turns right and is flying at 12 s (the whole mission reaches its goal at 77.8 s)."""
+    flight = fly(
+        _scenario(
+            {**IRREGULAR_RUN_39, "city": "irregular", "controller.commit_turn_room_m": turn_room_m}
+        )
+    )
+    assert flight.result.outcome.value == outcome
+    if outcome == "collision":
+        assert flight.result.metrics.time_s == pytest.approx(8.955)
