@@ -856,6 +856,11 @@ COMMIT_HOLD_COMPARE = _on_irregular_seeds("hold1", (1, 2, 3))
 FULL_BANK_COMPARE = _on_irregular_seeds("fullbank", (1, 2, 3, 4), ("wind_5",))
 
 
+# The turn's room (commit_turn_room_m = 8) on robust_waypoint's missions: irregular on fresh
+# root seeds 1, 3 and 4 (seed 2's failures were the screen).
+TURN_ROOM_COMPARE = _on_irregular_seeds("turn8", (1, 3, 4))
+
+
 # A change that leaves the law alone (range noise 0.100 -> 0.101 m), on irregular root seed 1.
 REROLL_COMPARE = (
     ("irregular, calm, 600 m; root seed 1", WHERE / "n500_irregular", "*",
@@ -872,6 +877,14 @@ def commit_hold() -> str:
     """`commit_hold_s = 1` on top of `robust_waypoint`, on the same missions."""
     return _paired_table(
         COMMIT_HOLD_COMPARE, "`robust_waypoint`", "+ `commit_hold_s = 1`", pooled="the hold",
+        where="the root seed named",
+    )  # fmt: skip
+
+
+def commit_turn_room() -> str:
+    """`commit_turn_room_m = 8` on top of `robust_waypoint`, on the same missions."""
+    return _paired_table(
+        TURN_ROOM_COMPARE, "`robust_waypoint`", "+ `commit_turn_room_m = 8`", pooled="it",
         where="the root seed named",
     )  # fmt: skip
 
@@ -1165,6 +1178,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
+    ("docs/variants.md", "commit_turn_room"): commit_turn_room,
     ("docs/variants.md", "reroll"): reroll,
     ("docs/variants.md", "commit_bank"): commit_bank,
 }
