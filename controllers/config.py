@@ -180,8 +180,10 @@ class GuidanceConfig:
     commit_min_room_m: float = 0.0
     # The commitment never turns a way whose path (a committed-bank arc, controllers/
     # turn_room.py) passes nearer than this (m, 0 = off) to a wall the beams saw in the last
-    # few seconds, while the other way's passes farther.
+    # few seconds, while the other way's passes farther; commit_turn_room_wind: that path drifts
+    # with the wind (GPS velocity less the airspeed along the heading), as the turn's will.
     commit_turn_room_m: float = 0.0
+    commit_turn_room_wind: bool = False
     # A crosswind in the commitment (s, 0 = off): the upwind side's obstacle counts the
     # crosswind (GPS ground speed x sin of the shaped crab angle) times this farther, the drift
     # a turn downwind takes over that long; about 2 s is a 90 degree turn at the bank limit.
@@ -371,6 +373,7 @@ class GuidanceConfig:
             "follow_agreeing_autopilot",
             "commit_room_tiebreak",
             "commit_full_bank",
+            "commit_turn_room_wind",
         ):
             v = getattr(self, name)
             require(name, v, isinstance(v, bool), "true or false")
@@ -387,6 +390,12 @@ class GuidanceConfig:
             self.commit_upwind_s,
             self.commit_upwind_s == 0.0 or self.track_sensing or self.track_navigation_shaped,
             "0 unless track_sensing or track_navigation_shaped (the crab angle comes from them)",
+        )
+        require(
+            "commit_turn_room_wind",
+            self.commit_turn_room_wind,
+            self.commit_turn_room_wind is not True or self.commit_turn_room_m > 0.0,
+            "false unless commit_turn_room_m > 0 (it shapes that switch's path)",
         )
         for name, typ in (
             ("avoidance_pid", PIDConfig),

@@ -121,7 +121,9 @@ class GuidanceLaw:
         self.health = BeamHealthMonitor(cfg.health)
         self._turn_room = None
         if cfg.commit_turn_room_m > 0.0:
-            self._turn_room = TurnRoom(cfg.airspeed_cmd_mps, cfg.commit_bank_limit_rad)
+            self._turn_room = TurnRoom(
+                cfg.airspeed_cmd_mps, cfg.commit_bank_limit_rad, cfg.commit_turn_room_wind
+            )
         self._street = None
         if cfg.d_safe_street_fraction > 0.0:
             self._street = StreetSafeDistance(
@@ -287,9 +289,13 @@ class GuidanceLaw:
         )
         turn_room = None
         if self._turn_room is not None:
-            self._turn_room.remember(self._clock_s or 0.0, hits, north, east, heading_rad)
+            self._turn_room.remember(
+                self._clock_s or 0.0, hits, north, east, heading_rad, velocity_ned_mps
+            )
             track_rad = heading_rad if course_rad is None else course_rad
-            turn_room = lambda: self._turn_room.clearance_m(north, east, track_rad)  # noqa: E731
+            turn_room = lambda: self._turn_room.clearance_m(  # noqa: E731
+                north, east, track_rad, heading_rad
+            )
         if self._street is not None:  # next tick's D_safe, from this tick's walls
             next_d_safe_m = self._street.update(
                 self._clock_s or 0.0,

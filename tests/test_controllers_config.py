@@ -56,6 +56,8 @@ def test_unknown_preset_lists_the_names():
         (GuidanceConfig, "commit_full_bank", 1),
         (GuidanceConfig, "commit_turn_room_m", -1.0),
         (GuidanceConfig, "commit_turn_room_m", math.inf),
+        (GuidanceConfig, "commit_turn_room_wind", 1),
+        (GuidanceConfig, "commit_turn_room_wind", True),  # without commit_turn_room_m
         (FilterConfig, "kind", "median"),
         (FilterConfig, "confirm_pulses", 0),
         (FilterConfig, "range_sigma_m", math.nan),

@@ -338,3 +338,24 @@ def test_turn_room_remembers_the_law_s_own_obstacle_hits():
     law.reset()
     run(law, math.nan, 90.0 * 0.999, roll=math.radians(30.0), agl=15.0)  # the ground
     assert law._turn_room.clearance_m(0.0, 0.0, 0.0) == (math.inf, math.inf)
+
+
+def test_turn_room_wind_estimates_the_wind_from_the_law_s_gps_velocity():
+    """commit_turn_room_wind on: the law hands the turn room its GPS velocity, and the wind it
+    estimates is that less the commanded airspeed along the heading; off, none is estimated."""
+    cfg = dataclasses.replace(
+        PAPER, logic_policy="commit", commit_turn_room_m=4.0, commit_turn_room_wind=True
+    )
+    law = GuidanceLaw(cfg, FAR_WP)
+    heading = math.radians(90.0)  # east, in a wind toward the north-east
+    velocity = np.array([3.0, cfg.airspeed_cmd_mps + 4.0, 0.0])
+    for i in range(50):
+        times = (i * K + np.arange(K)) * DT_PULSE
+        ranges = np.full((K, 2), math.nan)
+        law.step(times, ranges, 0.0, 0.0, np.array([0.0, 0.0, -30.0]), heading, 30.0, DT,
+                 velocity_ned_mps=velocity)  # fmt: skip
+    assert law._turn_room.wind_ne_mps == pytest.approx((3.0, 4.0))
+    off = GuidanceLaw(dataclasses.replace(cfg, commit_turn_room_wind=False), FAR_WP)
+    off.step(np.zeros(1), np.full((1, 2), math.nan), 0.0, 0.0, np.array([0.0, 0.0, -30.0]),
+             heading, 30.0, DT, velocity_ned_mps=velocity)  # fmt: skip
+    assert off._turn_room.wind_ne_mps is None
