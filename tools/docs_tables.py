@@ -857,8 +857,21 @@ FULL_BANK_COMPARE = _on_irregular_seeds("fullbank", (1, 2, 3, 4), ("wind_5",))
 
 
 # The turn's room (commit_turn_room_m = 8) on robust_waypoint's missions: irregular on fresh
-# root seeds 1, 3 and 4 (seed 2's failures were the screen).
-TURN_ROOM_COMPARE = _on_irregular_seeds("turn8", (1, 3, 4))
+# root seeds 1, 3 and 4 (seed 2's failures were the screen), every other distribution on the
+# default law's root seed 1 rows (their first 200 where those have 500).
+TURN_ROOM_COMPARE = _on_irregular_seeds("turn8", (1, 3, 4)) + tuple(
+    (f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"turn8_{name}", "*",
+     "first")
+    for label, name in DISTRIBUTIONS
+    if name != "irregular"
+)  # fmt: skip
+# The same with its path drifted in the wind (commit_turn_room_wind), in the two winds.
+TURN_WIND_COMPARE = tuple(
+    (f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"turn8w_{name}", "*",
+     "first")
+    for label, name in DISTRIBUTIONS
+    if name in ("wind_5", "wind_7")
+)  # fmt: skip
 
 
 # A change that leaves the law alone (range noise 0.100 -> 0.101 m), on irregular root seed 1.
@@ -887,6 +900,13 @@ def commit_turn_room() -> str:
         TURN_ROOM_COMPARE, "`robust_waypoint`", "+ `commit_turn_room_m = 8`", pooled="it",
         where="the root seed named",
     )  # fmt: skip
+
+
+def commit_turn_room_wind() -> str:
+    """`commit_turn_room_wind` with the turn room on top of `robust_waypoint`, in wind."""
+    return _paired_table(
+        TURN_WIND_COMPARE, "`robust_waypoint`", "+ the turn room in wind", pooled="it"
+    )
 
 
 def commit_full_bank() -> str:
