@@ -1199,6 +1199,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
     ("docs/variants.md", "commit_turn_room"): commit_turn_room,
+    ("docs/variants.md", "commit_turn_room_wind"): commit_turn_room_wind,
     ("docs/variants.md", "reroll"): reroll,
     ("docs/variants.md", "commit_bank"): commit_bank,
 }
