@@ -181,7 +181,7 @@ class GuidanceConfig:
     # The commitment never turns a way whose path (a committed-bank arc, controllers/
     # turn_room.py) passes nearer than this (m, 0 = off) to a wall the beams saw in the last
     # few seconds, while the other way's passes farther; commit_turn_room_wind: that path drifts
-    # with the wind (GPS velocity less the airspeed along the heading), as the turn's will.
+    # with the wind (GPS velocity less the airspeed along the heading), as the turn will.
     commit_turn_room_m: float = 0.0
     commit_turn_room_wind: bool = False
     # A crosswind in the commitment (s, 0 = off): the upwind side's obstacle counts the

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 from collections import deque
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -60,7 +61,7 @@ class TurnRoom:
         north_m: float,
         east_m: float,
         heading_rad: float,
-        velocity_ned_mps=None,
+        velocity_ned_mps: np.ndarray | Sequence[float] | None = None,
     ) -> None:
         """Keep this tick's obstacle hits (x, y in the level frame: x along the heading, y
         right; inf when none or the ground), and forget those older than MEMORY_S. With
