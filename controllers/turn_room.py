@@ -127,10 +127,10 @@ class TurnRoom:
         turned = np.clip(t - LAG_S, 0.0, None) * v / r  # rad turned by time t
         straight = np.minimum(t, LAG_S) * v
         fwd = straight + r * np.sin(turned)  # in the air mass: along the heading
+        c, s = math.cos(heading_rad), math.sin(heading_rad)
         out = []
         for side in (-1.0, 1.0):
             across = side * r * (1.0 - np.cos(turned))  # and to the right of it
-            c, s = math.cos(heading_rad), math.sin(heading_rad)
             path = np.stack(
                 [fwd * c - across * s + self.wind_ne_mps[0] * t,
                  fwd * s + across * c + self.wind_ne_mps[1] * t], axis=1

@@ -856,22 +856,25 @@ COMMIT_HOLD_COMPARE = _on_irregular_seeds("hold1", (1, 2, 3))
 FULL_BANK_COMPARE = _on_irregular_seeds("fullbank", (1, 2, 3, 4), ("wind_5",))
 
 
+def _on_default_law_first(prefix: str, names) -> tuple:
+    """Rows `{prefix}_{name}` paired with the default law's root seed 1 rows of each
+    distribution in `names` (their first missions where the default's have more)."""
+    return tuple(
+        (f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"{prefix}_{name}",
+         "*", "first")
+        for label, name in DISTRIBUTIONS
+        if name in names
+    )  # fmt: skip
+
+
 # The turn's room (commit_turn_room_m = 8) on robust_waypoint's missions: irregular on fresh
 # root seeds 1, 3 and 4 (seed 2's failures were the screen), every other distribution on the
 # default law's root seed 1 rows (their first 200 where those have 500).
-TURN_ROOM_COMPARE = _on_irregular_seeds("turn8", (1, 3, 4)) + tuple(
-    (f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"turn8_{name}", "*",
-     "first")
-    for label, name in DISTRIBUTIONS
-    if name != "irregular"
-)  # fmt: skip
+TURN_ROOM_COMPARE = _on_irregular_seeds("turn8", (1, 3, 4)) + _on_default_law_first(
+    "turn8", {name for _, name in DISTRIBUTIONS} - {"irregular"}
+)
 # The same with its path drifted in the wind (commit_turn_room_wind), in the two winds.
-TURN_WIND_COMPARE = tuple(
-    (f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"turn8w_{name}", "*",
-     "first")
-    for label, name in DISTRIBUTIONS
-    if name in ("wind_5", "wind_7")
-)  # fmt: skip
+TURN_WIND_COMPARE = _on_default_law_first("turn8w", ("wind_5", "wind_7"))
 
 
 # A change that leaves the law alone (range noise 0.100 -> 0.101 m), on irregular root seed 1.
