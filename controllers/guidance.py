@@ -148,14 +148,17 @@ class GuidanceLaw:
         self._clock_s: float | None = None
         self._since_avoidance_s = math.inf  # time since an avoidance PID last acted
         self._phi_ap_prev = 0.0
-        self._crab_rad = 0.0  # the low-passed crab angle (track sensing, shaped navigation)
+        # The low-passed crab angle (track sensing, shaped navigation); None until the first
+        # course, which it starts from: a flight that starts crabbed is already tracking.
+        self._crab_rad: float | None = None
 
     def _shaped_crab(self, crab_rad: float, dt_s: float) -> float:
         """This tick's crab angle (course less heading), low-passed (`_CRAB_TAU_S`) and faded in
         above the deadband: what track sensing pans to (and shaped track navigation steers by),
         so the beams follow a wind's steady crab but not the few degrees of sideslip that come
         and go in every calm-air turn (which, followed, cost missions: docs/variants.md)."""
-        crab, dead = self._crab_rad, math.radians(self.config.pan_deadband_deg)
+        crab = crab_rad if self._crab_rad is None else self._crab_rad
+        dead = math.radians(self.config.pan_deadband_deg)
         tau_s = _CRAB_TAU_S
         if self.config.crab_tau_wind_s != _CRAB_TAU_S:  # a wind's crab: follow it faster
             tau_s += _fade(crab, dead) * (self.config.crab_tau_wind_s - _CRAB_TAU_S)

@@ -75,15 +75,16 @@ WIND_RUN_7 = {
 def test_the_upwind_commitment_turns_into_the_wind_where_a_downwind_turn_meets_a_wall(
     upwind_s, outcome
 ):
-    """At 6.7 s both beams close, the right obstacle 5.9 m the nearer (43.8 m against 49.7):
-    the law commits left, downwind, and the wind carries the turn into a building at 10.4 s.
-    With commit_upwind_s = 2 the right side counts 12.2 m farther (the crosswind as the law
-    estimates it, 6.1 m/s, times 2 s), the commitment goes right, into the wind, and the
-    aircraft is flying at 14 s (the whole mission reaches its goal at 76.7 s)."""
+    """At 6.36 s both beams close, the right obstacle 2.2 m the nearer (45.0 m against 47.2):
+    the law commits left, downwind, and the wind carries the turn into a building at 10.2 s.
+    With commit_upwind_s = 2 the right side counts farther by the crosswind as the law
+    estimates it times 2 s, the commitment goes right, into the wind, and the aircraft is
+    flying at 14 s (the whole mission reaches its goal at 76.0 s). (Measured with the crab's
+    low-pass starting from the first course; before, the commitment came at 6.7 s.)"""
     flight = fly(_scenario({**WIND_RUN_7, "controller.commit_upwind_s": upwind_s}))
     assert flight.result.outcome.value == outcome
     if outcome == "collision":
-        assert flight.result.metrics.time_s == pytest.approx(10.4)
+        assert flight.result.metrics.time_s == pytest.approx(10.215)
 
 
 # irregular, calm, run 39 of docs/data/where_users_fly/s2_irregular (root seed 2): a start in

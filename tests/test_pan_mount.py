@@ -81,15 +81,32 @@ def _pan_after(law, crab_deg: float, seconds: float) -> float:
     return math.degrees(out.pan_cmd_rad)
 
 
+def _on_a_straight_track(**keys) -> GuidanceLaw:
+    """A law with track sensing whose first tick saw no crab (the low-pass starts at 0)."""
+    law = GuidanceLaw(override_config(track_sensing=True, **keys), [[1000.0, 0.0]])
+    _pan_after(law, 0.0, 0.02)
+    return law
+
+
 def test_track_sensing_commands_a_steady_crab_angle():
-    """A steady 30 deg crab (a crosswind): the pan command follows it through the 1 s low-pass
-    (63 % after 1 s; all of it after 8 s); without track sensing, nothing."""
-    on = lambda: GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])  # noqa: E731
-    assert _pan_after(on(), 30.0, 8.0) == pytest.approx(30.0, abs=0.05)
-    assert _pan_after(on(), 30.0, 1.0) == pytest.approx(30.0 * (1 - math.exp(-1)), abs=0.6)
-    assert _pan_after(on(), -30.0, 8.0) == pytest.approx(-30.0, abs=0.05)
+    """A steady 30 deg crab that sets in (a crosswind): the pan command follows it through the
+    1 s low-pass (63 % after 1 s; all of it after 8 s); without track sensing, nothing."""
+    assert _pan_after(_on_a_straight_track(), 30.0, 8.0) == pytest.approx(30.0, abs=0.05)
+    share = 1 - math.exp(-1)
+    assert _pan_after(_on_a_straight_track(), 30.0, 1.0) == pytest.approx(30.0 * share, abs=0.6)
+    assert _pan_after(_on_a_straight_track(), -30.0, 8.0) == pytest.approx(-30.0, abs=0.05)
     off = GuidanceLaw(override_config(track_sensing=False), [[1000.0, 0.0]])
     assert _pan_after(off, 30.0, 8.0) == 0.0
+
+
+@pytest.mark.parametrize("crab_deg", [30.0, -30.0])
+def test_a_flight_that_starts_crabbed_pans_to_its_crab_from_the_first_tick(crab_deg):
+    """A mission that starts in wind, already tracking its course (the draw's crabbed start):
+    the low-pass starts from the first course it is given, not from a calm 0, so the beams
+    look along the track at once instead of along the nose for the first second or two."""
+    law = GuidanceLaw(override_config(track_sensing=True), [[1000.0, 0.0]])
+    assert _pan_after(law, crab_deg, 0.02) == pytest.approx(crab_deg, abs=1e-9)
+    assert _pan_after(law, crab_deg, 1.0) == pytest.approx(crab_deg, abs=1e-9)
 
 
 @pytest.mark.parametrize(("crab_deg", "pan_deg"), [(4.0, 0.0), (7.5, 3.75), (12.0, 12.0)])
@@ -116,11 +133,11 @@ def test_a_winds_crab_is_followed_with_its_own_time_constant():
     (0.25 s: 63 % in 0.25 s) instead of the calm-air 1 s (22 % in 0.25 s). Below the deadband
     the 1 s low-pass is untouched, so calm air's sideslip stays off the beams."""
     for tau_s, share in ((0.25, 1 - math.exp(-1)), (1.0, 1 - math.exp(-0.25))):
-        law = GuidanceLaw(override_config(track_sensing=True, crab_tau_wind_s=tau_s), [[1e3, 0]])
+        law = _on_a_straight_track(crab_tau_wind_s=tau_s)
         _pan_after(law, 30.0, 20.0)
         assert _pan_after(law, 40.0, 0.25) == pytest.approx(30.0 + 10.0 * share, abs=0.1)
-    calm = GuidanceLaw(override_config(track_sensing=True, crab_tau_wind_s=0.25), [[1e3, 0]])
-    reference = GuidanceLaw(override_config(track_sensing=True), [[1e3, 0]])
+    calm = _on_a_straight_track(crab_tau_wind_s=0.25)
+    reference = _on_a_straight_track()
     assert _pan_after(calm, 8.0, 0.5) == _pan_after(reference, 8.0, 0.5) == 0.0
     assert calm._crab_rad == reference._crab_rad > math.radians(3.0)  # the same 1 s low-pass
 

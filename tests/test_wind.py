@@ -12,7 +12,13 @@ import pytest
 from sim3d.cities.generate import generate_city
 from sim3d.cities.spec import city_spec_from_mapping
 from sim3d.config.scenario import Scenario, override, scenario_from_mapping
-from sim3d.environment.wind import GustConfig, WindConfig, WindDriver, wind_driver
+from sim3d.environment.wind import (
+    GustConfig,
+    WindConfig,
+    WindDriver,
+    heading_on_course_rad,
+    wind_driver,
+)
 from sim3d.errors import ConfigError
 from sim3d.frames import body_to_ned_matrices
 from sim3d.loop import check_flyable, fly
@@ -249,3 +255,23 @@ def test_a_gust_at_t0_still_rises_from_the_steady_wind():
     assert airspeed[0] == pytest.approx(10.0, abs=0.01)
     assert np.max(np.abs(np.diff(airspeed))) < 0.05
     assert airspeed[-1] > 11.0
+
+
+def test_the_heading_on_course_crabs_into_the_wind():
+    """Course north at 10 m/s airspeed, 5 m/s from the west (the air moves east): the nose
+    turns 30 deg into it (sin 30 = 5 / 10), and the ground velocity, 10 (cos -30, sin -30) +
+    (0, 5) = (8.66, 0), runs north. From the east, the mirror; along the course, no crab."""
+    wind_from_west = WindConfig(speed_mps=5.0, from_deg=270.0).steady_ned_mps()
+    heading = heading_on_course_rad(0.0, 10.0, wind_from_west)
+    assert math.degrees(heading) == pytest.approx(330.0)
+    east = heading_on_course_rad(0.0, 10.0, WindConfig(5.0, 90.0).steady_ned_mps())
+    assert math.degrees(east) == pytest.approx(30.0)
+    tail = heading_on_course_rad(math.radians(45.0), 10.0, WindConfig(5.0, 225.0).steady_ned_mps())
+    assert math.degrees(tail) == pytest.approx(45.0)
+
+
+@pytest.mark.parametrize(("speed_mps", "from_deg"), [(10.0, 90.0), (12.0, 270.0), (11.0, 0.0)])
+def test_no_heading_holds_a_course_the_wind_overpowers(speed_mps, from_deg):
+    """A crosswind of at least the airspeed, or a headwind above it: None."""
+    wind = WindConfig(speed_mps=speed_mps, from_deg=from_deg).steady_ned_mps()
+    assert heading_on_course_rad(0.0, 10.0, wind) is None

@@ -93,6 +93,13 @@ def add_parser(subparsers) -> None:
         help="keep start/goal pairs no law can fly (a dead end too narrow to turn in, a closed "
         "courtyard; docs/sweeps.md), as sweeps drew them before the rule",
     )
+    p.add_argument(
+        "--nose-at-goal",
+        action="store_const",
+        const=True,
+        help="in wind, start with the nose at the goal rather than crabbed along the course "
+        "to it (docs/sweeps.md), as sweeps drew them before the rule",
+    )
     p.add_argument("--scenario", type=Path, help="base scenario file (.toml)")
     p.add_argument("--resume", action="store_true", help="continue the sweep in DIR")
     p.add_argument("--force", action="store_true", help="start again over an existing DIR")
@@ -116,8 +123,9 @@ def plan_from_args(args: argparse.Namespace) -> SweepPlan:
     given = {name: getattr(args, name) for name in _DRAW_OPTIONS}
     draw = MissionDraw(
         args.mission,
-        **{name: v for name, v in given.items() if v is not None and name != "keep_unreachable"},
+        **{name: v for name, v in given.items() if v is not None and name not in _DRAW_SWITCHES},
         refuse_unreachable=not args.keep_unreachable,
+        start_on_course=not args.nose_at_goal,
     )
     plan = SweepPlan(
         base, tuple(fixed), params, make_settings(params, ablations), args.runs, args.seed, draw
@@ -127,7 +135,8 @@ def plan_from_args(args: argparse.Namespace) -> SweepPlan:
     return plan
 
 
-_DRAW_OPTIONS = ("distance_m", "tolerance_m", "min_clearance_m", "runway_m", "keep_unreachable")
+_DRAW_SWITCHES = ("keep_unreachable", "nose_at_goal")
+_DRAW_OPTIONS = ("distance_m", "tolerance_m", "min_clearance_m", "runway_m", *_DRAW_SWITCHES)
 
 
 def _refuse_conflicts(args: argparse.Namespace) -> None:

@@ -157,6 +157,24 @@ class WindConfig:
         return wind
 
 
+def heading_on_course_rad(
+    course_rad: float, airspeed_mps: float, wind_ned_mps: np.ndarray
+) -> float | None:
+    """The heading whose air velocity (`airspeed_mps` along the nose) plus the wind's
+    horizontal part moves over the ground along `course_rad` (from north toward east): the
+    crab an aircraft already tracking that course flies. None if no heading makes good the
+    course (a crosswind at least the airspeed, or a headwind that stops the aircraft)."""
+    cross_mps = -wind_ned_mps[0] * math.sin(course_rad) + wind_ned_mps[1] * math.cos(course_rad)
+    along_mps = wind_ned_mps[0] * math.cos(course_rad) + wind_ned_mps[1] * math.sin(course_rad)
+    if abs(cross_mps) >= airspeed_mps:
+        return None
+    # Air velocity across the course cancels the wind's: airspeed * sin(heading - course) = -cross.
+    crab_rad = -math.asin(cross_mps / airspeed_mps)
+    if airspeed_mps * math.cos(crab_rad) + along_mps <= 0.0:
+        return None
+    return (course_rad + crab_rad) % (2.0 * math.pi)
+
+
 def check_wind_backend(config: WindConfig, fdm_name: str) -> None:
     """Refuse turbulence on a flight model that has none (the paper's kinematic model)."""
     if config.turbulence != "none" and fdm_name != "jsbsim":

@@ -14,6 +14,7 @@ import numpy as np
 
 from sim3d.cities.reachability import ReachRule
 from sim3d.config.scenario import Scenario
+from sim3d.environment.wind import heading_on_course_rad
 from sim3d.errors import ConfigError
 
 # The start/goal generator's stream, beside the loop's (seed_streams spawns from the same seed).
@@ -43,6 +44,11 @@ class MissionDraw:
     # than 10.2 m, 45 deg of bank at 10 m/s, from the start's heading to the goal's
     # acceptance radius). False draws as before the rule (sweeps of issue 18's first sessions).
     refuse_unreachable: bool = True
+    # In wind, start crabbed as an aircraft already tracking the course to the goal flies
+    # (sim3d.environment.wind.heading_on_course_rad), so the first ground track runs along the
+    # runway checked above; nose at the goal, a 5 m/s crosswind carries it off that line by up
+    # to 30 deg (docs/sweeps.md). False: nose at the goal (sweeps before the rule). Calm: same.
+    start_on_course: bool = True
 
     def __post_init__(self) -> None:
         if self.source not in ("drawn", "city"):
@@ -78,7 +84,9 @@ def drawn_mission(
     if acceptance_m is None:
         acceptance_m = city.mission.acceptance_radius_m if city.mission is not None else 20.0
     start, goal = draw_start_goal(city, seed, altitude_m, draw, acceptance_m)
-    heading_deg = math.degrees(math.atan2(goal[1] - start[1], goal[0] - start[0])) % 360.0
+    course_rad = math.atan2(goal[1] - start[1], goal[0] - start[0])
+    heading_rad = _start_heading_rad(scenario, city, course_rad, draw, seed)
+    heading_deg = math.degrees(heading_rad) % 360.0
     mission = dataclasses.replace(
         scenario.mission,
         start_north_m=start[0],
@@ -96,6 +104,30 @@ def drawn_mission(
         "heading_deg": heading_deg,
     }
     return dataclasses.replace(scenario, seed=seed, mission=mission), where
+
+
+def _start_heading_rad(scenario: Scenario, city, course_rad: float, draw: MissionDraw, seed: int):
+    """The start's heading: along the course, crabbed for the wind of t = 0 if the draw says so."""
+    wind = scenario.wind
+    wind_ned_mps = wind.wind_ned_mps(0.0)
+    if not draw.start_on_course or not wind_ned_mps[:2].any():
+        return course_rad
+    airspeed_mps = scenario.mission.airspeed_mps
+    if airspeed_mps is None and city.mission is not None:
+        airspeed_mps = city.mission.airspeed_mps
+    if airspeed_mps is None:
+        return course_rad  # the flight refuses the mission for its missing airspeed
+    heading_rad = heading_on_course_rad(course_rad, airspeed_mps, wind_ned_mps)
+    if heading_rad is None:
+        from sim3d.errors import MissionError
+
+        raise MissionError(
+            f"seed {seed}: no heading holds the course to the goal "
+            f"({math.degrees(course_rad) % 360:.0f} deg) in the wind of {wind.speed_mps:g} m/s "
+            f"from {wind.from_deg:g} deg at {airspeed_mps:g} m/s airspeed: lower "
+            "wind.speed_mps or raise mission.airspeed_mps"
+        )
+    return heading_rad
 
 
 def _city_mission(scenario: Scenario, city, seed: int) -> tuple[Scenario, dict[str, float]]:

@@ -34,7 +34,7 @@ class SweepRow:
     goal_north_m: float | None = None
     goal_east_m: float | None = None
     altitude_m: float | None = None
-    heading_deg: float | None = None  # toward the goal, from north
+    heading_deg: float | None = None  # the start's, from north: toward the goal (in wind, crabbed)
     outcome: str = ""  # an Outcome's value, or ERROR
     time_s: float | None = None
     path_length_m: float | None = None
