@@ -406,11 +406,22 @@ DEFAULT_PRESET = "robust_waypoint"
 # The same law since the crab wrap fix (issue 18's sixth session): its 5 m/s wind flights are
 # the wrap_* rows (4 of 1,500 flights differ). Variants flown before the fix keep pairing with
 # WAYPOINT_ROWS, the flights they were flown beside.
-DEFAULT_LAW = {**WAYPOINT_ROWS, "wind_5": ("wrap_s1_wind_5", "*")}
+NOSE_AT_GOAL_LAW = {**WAYPOINT_ROWS, "wind_5": ("wrap_s1_wind_5", "*")}
 # The same law on held-out missions: root seed 2's cities and draws, on which no variant was
 # judged (issue 18's seventh session; 5 m/s wind: its seed 2 sample, flown since the wrap fix).
-HELD_OUT = {name: (f"s2_{name}", "*") for name in DEFAULT_LAW}
-HELD_OUT["wind_5"] = ("wrap_s2_wind_5", "*")
+NOSE_AT_GOAL_HELD_OUT = {name: (f"s2_{name}", "*") for name in NOSE_AT_GOAL_LAW}
+NOSE_AT_GOAL_HELD_OUT["wind_5"] = ("wrap_s2_wind_5", "*")
+# Since issue 18's tenth session a mission in wind starts on course (the draw's crabbed start,
+# the crab's low-pass from it): the oncourse_* rows, the same missions. Variants flown before
+# it, nose at the goal, keep pairing with the NOSE_AT_GOAL_* rows they were flown beside.
+DEFAULT_LAW = {
+    **NOSE_AT_GOAL_LAW, "wind_5": ("oncourse_s1_wind_5", "*"), "wind_7": ("oncourse_wind_7", "*")
+}  # fmt: skip
+HELD_OUT = {
+    **NOSE_AT_GOAL_HELD_OUT,
+    "wind_5": ("oncourse_s2_wind_5", "*"),
+    "wind_7": ("oncourse_s2_wind_7", "*"),
+}
 DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
@@ -755,12 +766,20 @@ def commit_upwind() -> str:
     )
 
 
+def _wind_5_samples(pairs) -> tuple:
+    """Rows of the 5 m/s wind on root seeds: (seed, base folder, new folder) each."""
+    return tuple(
+        (f"grid_a, 600 m, 5 m/s wind, light turbulence; root seed {seed}", WHERE / base, "*",
+         WHERE / new, "*")
+        for seed, base, new in pairs
+    )  # fmt: skip
+
+
 # The crab wrap fix (commit 0fd61ec): robust_waypoint's three samples of 5 m/s wind flown again.
-CRAB_WRAP_COMPARE = tuple(
-    (f"grid_a, 600 m, 5 m/s wind, light turbulence; root seed {seed}", WHERE / before, "*",
-     WHERE / f"wrap_s{seed}_wind_5", "*")
+CRAB_WRAP_COMPARE = _wind_5_samples(
+    (seed, before, f"wrap_s{seed}_wind_5")
     for seed, before in ((1, "n500_wind_5"), (2, "s2_wind_5"), (3, "s3_wind_5"))
-)  # fmt: skip
+)
 
 
 def crab_wrap() -> str:
@@ -783,13 +802,31 @@ def crab_tau() -> str:
 # The crab's low-pass started at the start's crab (commit 8e30227, reverted): robust_waypoint's
 # wind rows flown again (two samples of 5 m/s and one of 7 m/s; calm air's flights unchanged).
 CRAB_START_COMPARE = (
-    *(
-        (f"grid_a, 600 m, 5 m/s wind, light turbulence; root seed {seed}",
-         WHERE / f"wrap_s{seed}_wind_5", "*", WHERE / f"init_s{seed}_wind_5", "*")
-        for seed in (1, 2)
-    ),
+    *_wind_5_samples((seed, f"wrap_s{seed}_wind_5", f"init_s{seed}_wind_5") for seed in (1, 2)),
     ("grid_a, 600 m, steady 7 m/s wind", WHERE / "n500_wind_7", "*", WHERE / "init_wind_7", "*"),
 )  # fmt: skip
+
+
+# Missions in wind started on course (the draw's crabbed start with the crab's low-pass from
+# it, issue 18's tenth session) against nose at the goal (the rows before): the default law's
+# wind rows on every root seed flown in wind.
+ON_COURSE_COMPARE = (
+    *_wind_5_samples(
+        (seed, f"wrap_s{seed}_wind_5", f"oncourse_s{seed}_wind_5") for seed in (1, 2, 3)
+    ),
+    ("grid_a, 600 m, steady 7 m/s wind; root seed 1", WHERE / "n500_wind_7", "*",
+     WHERE / "oncourse_wind_7", "*"),
+    ("grid_a, 600 m, steady 7 m/s wind; root seed 2", WHERE / "s2_wind_7", "*",
+     WHERE / "oncourse_s2_wind_7", "*"),
+)  # fmt: skip
+
+
+def on_course() -> str:
+    """The default law's wind missions started on course against nose at the goal."""
+    return _paired_table(
+        ON_COURSE_COMPARE, "nose at the goal", "on course", pooled="the start on course",
+        where="root seeds 1-3",
+    )  # fmt: skip
 
 
 def crab_start() -> str:
@@ -844,7 +881,7 @@ def _on_irregular_seeds(prefix: str, seeds: tuple[int, ...], others: tuple[str, 
         for seed in seeds
     ]  # fmt: skip
     rows += [
-        (f"{label}; root seed 2", WHERE / HELD_OUT[name][0], "*",
+        (f"{label}; root seed 2", WHERE / NOSE_AT_GOAL_HELD_OUT[name][0], "*",
          WHERE / f"{prefix}_s2_{name}", "*", "first")
         for label, name in DISTRIBUTIONS
         if name in others
@@ -858,10 +895,11 @@ FULL_BANK_COMPARE = _on_irregular_seeds("fullbank", (1, 2, 3, 4), ("wind_5",))
 
 def _on_default_law_first(prefix: str, names) -> tuple:
     """Rows `{prefix}_{name}` paired with the default law's root seed 1 rows of each
-    distribution in `names` (their first missions where the default's have more)."""
+    distribution in `names` as flown beside them, nose at the goal in wind (their first
+    missions where the default's have more)."""
     return tuple(
-        (f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"{prefix}_{name}",
-         "*", "first")
+        (f"{label}; root seed 1", WHERE / NOSE_AT_GOAL_LAW[name][0], "*",
+         WHERE / f"{prefix}_{name}", "*", "first")
         for label, name in DISTRIBUTIONS
         if name in names
     )  # fmt: skip
@@ -1040,7 +1078,8 @@ def targets() -> str:
 
 def chosen_on() -> str:
     """The default law's root seed 1 rows split at the missions the variants were judged on
-    (the first 200 of each: 50 a direction in wind) and the rest, beside root seed 2's."""
+    (the first 200 of each: 50 a direction in wind) and the rest, beside root seed 2's; in
+    wind the rows they were judged on, nose at the goal."""
     lines = [
         "| distribution | first 200 of root seed 1 (most variants judged there) | "
         "the rest of root seed 1 | root seed 2 (held out) |",
@@ -1048,14 +1087,14 @@ def chosen_on() -> str:
     ]
     folders = []
     for label, name in DISTRIBUTIONS:
-        rows = _default_law_rows(name)
+        rows = _default_law_rows(name, NOSE_AT_GOAL_LAW)
         first = 50 if name.startswith("wind") else 200
         rest = [r for r in rows if r.run >= first]
-        folders += [WHERE / DEFAULT_LAW[name][0], WHERE / HELD_OUT[name][0]]
+        folders += [WHERE / NOSE_AT_GOAL_LAW[name][0], WHERE / NOSE_AT_GOAL_HELD_OUT[name][0]]
         lines.append(
             f"| {label} | {_rate([r for r in rows if r.run < first])} | "
             f"{_rate(rest) if rest else '(none: N = 200)'} | "
-            f"{_rate(_default_law_rows(name, HELD_OUT))} |"
+            f"{_rate(_default_law_rows(name, NOSE_AT_GOAL_HELD_OUT))} |"
         )
     # A third sample where the held-out one read lowest.
     third = read_results(WHERE / "s3_irregular" / "results.csv")
@@ -1198,6 +1237,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "crab_wrap"): crab_wrap,
     ("docs/variants.md", "crab_tau"): crab_tau,
     ("docs/variants.md", "crab_start"): crab_start,
+    ("docs/variants.md", "on_course"): on_course,
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
