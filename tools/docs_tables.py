@@ -735,6 +735,27 @@ def roof_swing() -> str:
     return _paired_table(SWING_COMPARE, "`robust_roof`", "+ `roof_min_swing_m = 2`", pooled="it")
 
 
+# robust_roof with roof_min_swing_m = 2 against the default law on held-out missions (root
+# seed 2) in all eight distributions, in wind on course (issue 18's tenth session).
+# And irregular, the default's weakest family, on root seeds 3 and 4 as well.
+SWING_HELD_OUT_COMPARE = tuple(
+    (f"{label}; root seed 2", WHERE / HELD_OUT[name][0], "*", WHERE / f"swing2_s2_{name}", "*")
+    for label, name in DISTRIBUTIONS
+) + tuple(
+    (f"irregular, calm, 600 m; root seed {seed}", WHERE / f"s{seed}_irregular", "*",
+     WHERE / f"swing2_s{seed}_irregular", "*")
+    for seed in (3, 4)
+)  # fmt: skip
+
+
+def roof_swing_held_out() -> str:
+    """`robust_roof` + `roof_min_swing_m = 2` against the default on root seed 2's missions."""
+    return _paired_table(
+        SWING_HELD_OUT_COMPARE, f"`{DEFAULT_PRESET}`", "`robust_roof` + swing 2 m",
+        pooled="it", where="held out",
+    )  # fmt: skip
+
+
 # commit_min_room_m = 16 on robust_waypoint, on robust_waypoint's very missions (its N = 500
 # rows), in the three distributions whose targets it misses.
 ROOM_COMPARE = on_waypoint_law("room", ("calm", "wind_5", "irregular"))
@@ -1238,6 +1259,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "crab_tau"): crab_tau,
     ("docs/variants.md", "crab_start"): crab_start,
     ("docs/variants.md", "on_course"): on_course,
+    ("docs/variants.md", "roof_swing_held_out"): roof_swing_held_out,
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
