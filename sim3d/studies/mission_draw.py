@@ -69,9 +69,10 @@ def drawn_mission(
     scenario: Scenario, city, seed: int, draw: MissionDraw
 ) -> tuple[Scenario, dict[str, float]]:
     """`scenario` flying `seed`'s drawn mission in `city` (generated from `seed`): a free start
-    and goal `draw.distance_m` apart, heading toward the goal, the city's altitude unless the
-    scenario sets one; and where (the row's start, goal, altitude and heading columns). What
-    a sweep's run flies, and a sim3d.envs episode with the same seed.
+    and goal `draw.distance_m` apart, heading toward the goal (in the scenario's wind crabbed so
+    the track does, `draw.start_on_course`), the city's altitude unless the scenario sets one;
+    and where (the row's start, goal, altitude and heading columns). What a sweep's run flies,
+    and a sim3d.envs episode with the same seed.
 
     With ``draw.source == "city"`` the mission is the city's default (the scenario's own
     [mission] keys still apply over it); a city without one is a `MissionError`."""
@@ -106,7 +107,9 @@ def drawn_mission(
     return dataclasses.replace(scenario, seed=seed, mission=mission), where
 
 
-def _start_heading_rad(scenario: Scenario, city, course_rad: float, draw: MissionDraw, seed: int):
+def _start_heading_rad(
+    scenario: Scenario, city, course_rad: float, draw: MissionDraw, seed: int
+) -> float:
     """The start's heading: along the course, crabbed for the wind of t = 0 if the draw says so."""
     wind = scenario.wind
     wind_ned_mps = wind.wind_ned_mps(0.0)
