@@ -748,6 +748,26 @@ SWING_HELD_OUT_COMPARE = tuple(
 )  # fmt: skip
 
 
+# The same on root seed 1, against the default law's rows, where it has been flown there.
+SWING_SEED1_ROWS = {
+    "calm": "swing2_calm", "default_mission": "swing2_default_mission",
+    "irregular": "swing2_s1_irregular", "narrow": "swing2_narrow",
+}  # fmt: skip
+SWING_SEED1_COMPARE = tuple(
+    (f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / SWING_SEED1_ROWS[name],
+     "*")
+    for label, name in DISTRIBUTIONS
+    if name in SWING_SEED1_ROWS
+)  # fmt: skip
+
+
+def roof_swing_seed1() -> str:
+    """`robust_roof` + `roof_min_swing_m = 2` against the default on root seed 1's missions."""
+    return _paired_table(
+        SWING_SEED1_COMPARE, f"`{DEFAULT_PRESET}`", "`robust_roof` + swing 2 m", pooled="it"
+    )
+
+
 def roof_swing_held_out() -> str:
     """`robust_roof` + `roof_min_swing_m = 2` against the default on root seed 2's missions."""
     return _paired_table(
@@ -1260,6 +1280,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "crab_start"): crab_start,
     ("docs/variants.md", "on_course"): on_course,
     ("docs/variants.md", "roof_swing_held_out"): roof_swing_held_out,
+    ("docs/variants.md", "roof_swing_seed1"): roof_swing_seed1,
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
