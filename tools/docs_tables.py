@@ -788,25 +788,6 @@ def commit_room() -> str:
     )
 
 
-# commit_upwind_s = 2 on robust_waypoint, on robust_waypoint's N = 500 wind missions (calm
-# air's flights are the same: the shaped crab is zero there).
-UPWIND_COMPARE = (
-    *on_waypoint_law("up", ("wind_5", "wind_7")),
-    # A second and a third sample: root seeds 2 and 3 (new cities and draws), both laws flown.
-    ("grid_a, 600 m, 5 m/s wind, light turbulence; root seed 2", WHERE / "s2_wind_5", "*",
-     WHERE / "s2_up_wind_5", "*"),
-    ("grid_a, 600 m, 5 m/s wind, light turbulence; root seed 3", WHERE / "s3_wind_5", "*",
-     WHERE / "s3_up_wind_5", "*"),
-)  # fmt: skip
-
-
-def commit_upwind() -> str:
-    """`commit_upwind_s = 2` on top of `robust_waypoint`, on the same wind missions."""
-    return _paired_table(
-        UPWIND_COMPARE, "`robust_waypoint`", "+ `commit_upwind_s = 2`", pooled="it"
-    )
-
-
 def _wind_5_samples(pairs) -> tuple:
     """Rows of the 5 m/s wind on root seeds: (seed, base folder, new folder) each."""
     return tuple(
@@ -814,6 +795,22 @@ def _wind_5_samples(pairs) -> tuple:
          WHERE / new, "*")
         for seed, base, new in pairs
     )  # fmt: skip
+
+
+# commit_upwind_s = 2 on robust_waypoint, on robust_waypoint's N = 500 wind missions (calm
+# air's flights are the same: the shaped crab is zero there).
+UPWIND_COMPARE = (
+    *on_waypoint_law("up", ("wind_5", "wind_7")),
+    # A second and a third sample: root seeds 2 and 3 (new cities and draws), both laws flown.
+    *_wind_5_samples((seed, f"s{seed}_wind_5", f"s{seed}_up_wind_5") for seed in (2, 3)),
+)
+
+
+def commit_upwind() -> str:
+    """`commit_upwind_s = 2` on top of `robust_waypoint`, on the same wind missions."""
+    return _paired_table(
+        UPWIND_COMPARE, "`robust_waypoint`", "+ `commit_upwind_s = 2`", pooled="it"
+    )
 
 
 # The crab wrap fix (commit 0fd61ec): robust_waypoint's three samples of 5 m/s wind flown again.

@@ -78,12 +78,8 @@ def drawn_mission(
     [mission] keys still apply over it); a city without one is a `MissionError`."""
     if draw.source == "city":
         return _city_mission(scenario, city, seed)
-    altitude_m = scenario.mission.altitude_m
-    if altitude_m is None:
-        altitude_m = city.mission.altitude_m if city.mission is not None else 30.0
-    acceptance_m = scenario.mission.acceptance_radius_m
-    if acceptance_m is None:
-        acceptance_m = city.mission.acceptance_radius_m if city.mission is not None else 20.0
+    altitude_m = _mission_value(scenario, city, "altitude_m", 30.0)
+    acceptance_m = _mission_value(scenario, city, "acceptance_radius_m", 20.0)
     start, goal = draw_start_goal(city, seed, altitude_m, draw, acceptance_m)
     course_rad = math.atan2(goal[1] - start[1], goal[0] - start[0])
     heading_rad = _start_heading_rad(scenario, city, course_rad, draw, seed)
@@ -107,6 +103,14 @@ def drawn_mission(
     return dataclasses.replace(scenario, seed=seed, mission=mission), where
 
 
+def _mission_value(scenario: Scenario, city, name: str, default: float | None = None):
+    """The scenario's [mission] `name`, else the city's default mission's, else `default`."""
+    value = getattr(scenario.mission, name)
+    if value is None and city.mission is not None:
+        value = getattr(city.mission, name)
+    return default if value is None else value
+
+
 def _start_heading_rad(
     scenario: Scenario, city, course_rad: float, draw: MissionDraw, seed: int
 ) -> float:
@@ -115,9 +119,7 @@ def _start_heading_rad(
     wind_ned_mps = wind.wind_ned_mps(0.0)
     if not draw.start_on_course or not wind_ned_mps[:2].any():
         return course_rad
-    airspeed_mps = scenario.mission.airspeed_mps
-    if airspeed_mps is None and city.mission is not None:
-        airspeed_mps = city.mission.airspeed_mps
+    airspeed_mps = _mission_value(scenario, city, "airspeed_mps")
     if airspeed_mps is None:
         return course_rad  # the flight refuses the mission for its missing airspeed
     heading_rad = heading_on_course_rad(course_rad, airspeed_mps, wind_ned_mps)
