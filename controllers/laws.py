@@ -81,14 +81,24 @@ ROBUST_WAYPOINT = replace(ROBUST_STREET, d_safe_waypoint_margin_m=15.0)
 knows the waypoint"): within 55 m of a waypoint D_safe is at most its distance less the 20 m
 acceptance radius plus 15 m, never below 25 m, so walls and roofs beyond a goal no longer turn
 the aircraft away from it. Measured on `robust_street`'s missions in the eight distributions
-of issue 18 (2,500 paired): ahead or even in each, old_town and narrow most."""
+of issue 18 (2,500 paired): ahead or even in each, old_town and narrow most. The default of
+`sim3d fly`."""
 
 ROBUST_ROOF = replace(ROBUST_WAYPOINT, roof_margin_m=5.0)
 """`robust_waypoint` with its roofs where the beams meet them level (docs/variants.md, "A roof
 where the beams meet it level"): a return at least 5 m below the aircraft whose depth holds is
 a flat roof, counted depth / tan(25 deg) ahead and not closing, so a bank no longer moves it
 in and out and a committed turn over a low block no longer reverses. Measured on
-`robust_waypoint`'s missions in the eight distributions of issue 18."""
+`robust_waypoint`'s missions in the eight distributions of issue 18: even (+46 / -49 of
+2,500), so not the default."""
+
+ROBUST_SWING = replace(ROBUST_ROOF, roof_min_swing_m=2.0)
+"""`robust_roof` whose roofs the bank must move (docs/variants.md, "A roof the bank moves"):
+a roof's hits must also spread 2 m in horizontal distance over the depth test's window, what
+5 degrees of bank does to a roof 12 m below, so a street's side wall, which the beam slides
+along at a steady depth, is no longer taken for a roof. Against `robust_waypoint` on the same
+missions: ahead in the eight distributions of issue 18 (+154 / -122 of 6,300 over root seeds
+1 and 2), behind in grid_b, a family never tuned on (+15 / -34 of 400), so not the default."""
 
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
@@ -100,6 +110,7 @@ PRESETS: dict[str, GuidanceConfig] = {
     "robust_street": ROBUST_STREET,
     "robust_waypoint": ROBUST_WAYPOINT,
     "robust_roof": ROBUST_ROOF,
+    "robust_swing": ROBUST_SWING,
 }
 
 

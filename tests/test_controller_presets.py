@@ -70,6 +70,17 @@ def test_robust_roof_is_robust_waypoint_with_the_measured_roof_margin():
     assert (roof["roof_margin_m"], wp["roof_margin_m"]) == (5.0, 0.0)
 
 
+def test_robust_swing_is_robust_roof_with_the_measured_swing():
+    """docs/variants.md measured `robust_swing` as `--controller_preset robust_roof
+    --controller.roof_min_swing_m 2` (the rows were flown that way): the preset must be exactly
+    that."""
+    from dataclasses import asdict
+
+    swing, roof = asdict(PRESETS["robust_swing"]), asdict(PRESETS["robust_roof"])
+    assert {k for k in swing if swing[k] != roof[k]} == {"roof_min_swing_m"}
+    assert (swing["roof_min_swing_m"], roof["roof_min_swing_m"]) == (2.0, 0.0)
+
+
 def test_shipped_files_name_themselves_and_differ_from_their_base():
     for name in file_preset_names():
         config = resolve_controller_preset(name)

@@ -22,14 +22,16 @@ RUN_190 = {
 
 
 def _scenario(keys: dict) -> Scenario:
-    s = Scenario(city="grid_a")
+    # The law these missions were traced on, the default then; each test switches one variant
+    # on it, so the default moving on does not move the moments they assert.
+    s = Scenario(city="grid_a", controller_preset="robust_waypoint")
     for key, value in keys.items():
         s = override(s, key, value, "test")
     return s
 
 
 @pytest.mark.parametrize(("roof_margin_m", "outcome"), [(0.0, "collision"), (5.0, "timeout")])
-def test_the_roof_variant_flies_out_over_a_low_roof_the_default_weaves_into_a_wall(
+def test_the_roof_variant_flies_out_over_a_low_roof_robust_waypoint_weaves_into_a_wall(
     roof_margin_m, outcome
 ):
     """Without it the roof's phantom swings with each bank and the committed turns reverse

@@ -74,6 +74,8 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_waypoint_d_safe": (("controller.d_safe_waypoint_margin_m", 0.0),),
     # robust_roof's one, back to robust_waypoint's (docs/variants.md, "A roof where the ...")
     "no_roof": (("controller.roof_margin_m", 0.0),),
+    # robust_swing's one, back to robust_roof's (docs/variants.md, "A roof the bank moves")
+    "no_swing": (("controller.roof_min_swing_m", 0.0),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
