@@ -214,6 +214,17 @@ GALLERY = (  # (sweep folder under docs/data, setting, label, figure name)
     ("where_users_fly/n500_wind_5", "wind.from_deg=270",
      "`robust_waypoint`, 5 m/s wind from the west, light turbulence",
      "failure_robust_waypoint_wind_5"),
+    ("where_users_fly/swing2_calm", "baseline", "`robust_swing`",
+     "failure_robust_swing"),
+    ("where_users_fly/swing2_default_mission", "baseline",
+     "`robust_swing`, `sim3d fly`'s mission", "failure_robust_swing_default_mission"),
+    ("where_users_fly/swing2_old_town", "baseline", "`robust_swing`, old_town",
+     "failure_robust_swing_old_town"),
+    ("where_users_fly/swing2_s1_irregular", "baseline", "`robust_swing`, irregular",
+     "failure_robust_swing_irregular"),
+    ("where_users_fly/swing2_s1_wind_5", "wind.from_deg=270",
+     "`robust_swing`, 5 m/s wind from the west, light turbulence",
+     "failure_robust_swing_wind_5"),
     ("where_users_fly/street_calm", "baseline", "`robust_street`", "failure_robust_street"),
     ("where_users_fly/street_default_mission", "baseline",
      "`robust_street`, `sim3d fly`'s mission", "failure_robust_street_default_mission"),
@@ -400,9 +411,8 @@ WAYPOINT_ROWS = {
 # At the issue's N = 500 where the wp15 rows had 200: the same law (robust_waypoint), its first
 # 200 missions (50 a direction in wind) the wp15 rows' bit for bit, flown by a later commit.
 WAYPOINT_ROWS.update({name: (f"n500_{name}", "*") for name in N500})
-# The default law and its rows (the README's headline, issue 18's targets); and those of
-# robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), two defaults before it.
-DEFAULT_PRESET = "robust_waypoint"
+# The rows of robust_lead (robust_track + pan_turn_lead_s = 0.3, flown so), two defaults before
+# robust_waypoint.
 # The same law since the crab wrap fix (issue 18's sixth session): its 5 m/s wind flights are
 # the wrap_* rows (4 of 1,500 flights differ). Variants flown before the fix keep pairing with
 # WAYPOINT_ROWS, the flights they were flown beside.
@@ -414,14 +424,25 @@ NOSE_AT_GOAL_HELD_OUT["wind_5"] = ("wrap_s2_wind_5", "*")
 # Since issue 18's tenth session a mission in wind starts on course (the draw's crabbed start,
 # the crab's low-pass from it): the oncourse_* rows, the same missions. Variants flown before
 # it, nose at the goal, keep pairing with the NOSE_AT_GOAL_* rows they were flown beside.
-DEFAULT_LAW = {
+WAYPOINT_LAW = {
     **NOSE_AT_GOAL_LAW, "wind_5": ("oncourse_s1_wind_5", "*"), "wind_7": ("oncourse_wind_7", "*")
 }  # fmt: skip
-HELD_OUT = {
+WAYPOINT_HELD_OUT = {
     **NOSE_AT_GOAL_HELD_OUT,
     "wind_5": ("oncourse_s2_wind_5", "*"),
     "wind_7": ("oncourse_s2_wind_7", "*"),
 }
+# The default law, robust_waypoint, and its rows (the README's headline, issue 18's targets).
+DEFAULT_PRESET = "robust_waypoint"
+DEFAULT_LAW, HELD_OUT = WAYPOINT_LAW, WAYPOINT_HELD_OUT
+# robust_swing's rows, flown as `--controller_preset robust_roof --controller.roof_min_swing_m 2`
+# (a test pins the preset to exactly that) on robust_waypoint's missions (in wind on course).
+SWING_SEED1_ROWS = {
+    "calm": "swing2_calm", "default_mission": "swing2_default_mission",
+    "wind_5": "swing2_s1_wind_5", "wind_7": "swing2_wind_7", "irregular": "swing2_s1_irregular",
+    "dense": "swing2_dense", "narrow": "swing2_narrow", "old_town": "swing2_old_town",
+}  # fmt: skip
+SWING_HELD_OUT_ROWS = {name: f"swing2_s2_{name}" for name in SWING_SEED1_ROWS}
 DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
@@ -735,11 +756,12 @@ def roof_swing() -> str:
     return _paired_table(SWING_COMPARE, "`robust_roof`", "+ `roof_min_swing_m = 2`", pooled="it")
 
 
-# robust_roof with roof_min_swing_m = 2 against the default law on held-out missions (root
-# seed 2) in all eight distributions, in wind on course (issue 18's tenth session).
-# And irregular, the default's weakest family, on root seeds 3 and 4 as well.
+# robust_swing (robust_roof + roof_min_swing_m = 2) against robust_waypoint on held-out
+# missions (root seed 2) in all eight distributions, in wind on course (issue 18's tenth
+# session). And irregular, the default's weakest family, on root seeds 3 and 4 as well.
 SWING_HELD_OUT_COMPARE = tuple(
-    (f"{label}; root seed 2", WHERE / HELD_OUT[name][0], "*", WHERE / f"swing2_s2_{name}", "*")
+    (f"{label}; root seed 2", WHERE / WAYPOINT_HELD_OUT[name][0], "*",
+     WHERE / SWING_HELD_OUT_ROWS[name], "*")
     for label, name in DISTRIBUTIONS
 ) + tuple(
     (f"irregular, calm, 600 m; root seed {seed}", WHERE / f"s{seed}_irregular", "*",
@@ -748,30 +770,48 @@ SWING_HELD_OUT_COMPARE = tuple(
 )  # fmt: skip
 
 
-# The same on root seed 1, against the default law's rows, where it has been flown there.
-SWING_SEED1_ROWS = {
-    "calm": "swing2_calm", "default_mission": "swing2_default_mission",
-    "irregular": "swing2_s1_irregular", "narrow": "swing2_narrow",
-}  # fmt: skip
+# The same on root seed 1, against robust_waypoint's rows.
 SWING_SEED1_COMPARE = tuple(
-    (f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / SWING_SEED1_ROWS[name],
+    (f"{label}; root seed 1", WHERE / WAYPOINT_LAW[name][0], "*", WHERE / SWING_SEED1_ROWS[name],
      "*")
     for label, name in DISTRIBUTIONS
-    if name in SWING_SEED1_ROWS
 )  # fmt: skip
 
 
 def roof_swing_seed1() -> str:
-    """`robust_roof` + `roof_min_swing_m = 2` against the default on root seed 1's missions."""
+    """`robust_swing` (`robust_roof` + `roof_min_swing_m = 2`) against `robust_waypoint` on
+    root seed 1's missions."""
+    return _paired_table(SWING_SEED1_COMPARE, "`robust_waypoint`", "`robust_swing`", pooled="it")
+
+
+# And in the families nothing was tuned on (robust_waypoint's unseen_* rows, the same missions);
+# grid_b on a second sample, both laws, for the loss the first showed.
+SWING_UNSEEN_COMPARE = tuple(
+    (label, WHERE / base, "*", WHERE / f"swing2_{base}", "*")
+    for label, base in (
+        ("grid_b (20 m streets, 60-120 m towers), 600 m; root seed 1", "unseen_grid_b"),
+        ("grid_b, 600 m; root seed 2", "unseen_s2_grid_b"),
+        ("helsinki (OpenStreetMap), 600 m at 30 m; root seed 1", "unseen_helsinki"),
+        ("helsinki, 600 m at 10 m; root seed 1", "unseen_helsinki_10m"),
+    )
+)
+
+
+def roof_swing_unseen() -> str:
+    """`robust_swing` against `robust_waypoint` in the families nothing was tuned on."""
     return _paired_table(
-        SWING_SEED1_COMPARE, f"`{DEFAULT_PRESET}`", "`robust_roof` + swing 2 m", pooled="it"
+        SWING_UNSEEN_COMPARE,
+        "`robust_waypoint`",
+        "`robust_swing`",
+        pooled="it",
+        where="the root seed named",
     )
 
 
 def roof_swing_held_out() -> str:
-    """`robust_roof` + `roof_min_swing_m = 2` against the default on root seed 2's missions."""
+    """`robust_swing` against `robust_waypoint` on root seed 2's missions (held out)."""
     return _paired_table(
-        SWING_HELD_OUT_COMPARE, f"`{DEFAULT_PRESET}`", "`robust_roof` + swing 2 m",
+        SWING_HELD_OUT_COMPARE, "`robust_waypoint`", "`robust_swing`",
         pooled="it", where="held out",
     )  # fmt: skip
 
@@ -1278,6 +1318,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "on_course"): on_course,
     ("docs/variants.md", "roof_swing_held_out"): roof_swing_held_out,
     ("docs/variants.md", "roof_swing_seed1"): roof_swing_seed1,
+    ("docs/variants.md", "roof_swing_unseen"): roof_swing_unseen,
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
