@@ -118,7 +118,8 @@ class BeamConditioner:
     distance is where the beams meet it wings level, depth / tan(depression), not closing. A
     tilted beam's hit on a flat roof moves with the roll (rolling toward a side brings that
     side's hit in), a phantom wall that reverses every committed turn over a low block; the
-    roof stays an obstacle, as what stands beyond it is hidden from the beam;
+    roof stays an obstacle, as what stands beyond it is hidden from the beam (with
+    `roof_not_nearer_than_hit`, never nearer than the hit itself);
     `attitude_rate_term` adds D * d(scale)/dt to the rate, so the rate of D_ned is that of the
     horizontal distance, not of the slant range that the beam's tilt also changes. `pan_rad`
     is the pan mount's reported angle (0: the paper's body-fixed beams).
@@ -139,6 +140,7 @@ class BeamConditioner:
         closing_only_m: float = 0.0,
         roof_margin_m: float = 0.0,
         roof_min_swing_m: float = 0.0,
+        roof_not_nearer_than_hit: bool = False,
     ) -> None:
         if side not in (LEFT, RIGHT):
             raise ValueError(f"side = {side!r}: expected LEFT (-1) or RIGHT (+1)")
@@ -155,6 +157,7 @@ class BeamConditioner:
         self.closing_only_m = closing_only_m
         self.roof_margin_m = roof_margin_m
         self.roof_min_swing_m = roof_min_swing_m
+        self.roof_not_nearer_than_hit = roof_not_nearer_than_hit
         self._pan_rad = 0.0
         self._x_b, self._y_b, self._z_b = body_hit_point(1.0, alpha_rad, side, depression_rad)
         self.reset()
@@ -225,6 +228,8 @@ class BeamConditioner:
             return x_h, y_h, z_h, d_ned, True, INF, 0.0, 0.0, 0.0
         if roof:  # variant: where the beam meets the roof wings level, and not closing
             obstacle_m, rate = self._roof_distance_m(z_h), 0.0
+            if self.roof_not_nearer_than_hit:  # a raised beam's farther hit moves it out
+                obstacle_m = max(obstacle_m, d_ned)
         else:
             obstacle_m, rate = d_ned, scale * range_rate_mps
             if self.attitude_rate_term and scale_prev is not None and dt_s > 0.0:

@@ -237,6 +237,11 @@ class GuidanceConfig:
     # much (m) over the window while the depth held (the bank moved the hit: a roof, not a side
     # wall the beam slides along in straight flight, whose depth holds too). 0 = not needed.
     roof_min_swing_m: float = 0.0
+    # With roof_margin_m: a roof never counts nearer than its own hit, max(depth / tan(dep),
+    # the hit's horizontal distance). A bank toward the roof still does not pull it in (the
+    # level-beam distance holds); a bank away moves it out with the raised beam's hit, instead of
+    # holding it at the level-beam distance, inside a narrow street's D_safe, at full bank.
+    roof_not_nearer_than_hit: bool = False
     # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
     d_safe_turn_radii: float = 0.0

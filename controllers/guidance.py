@@ -104,6 +104,7 @@ class GuidanceLaw:
                 cfg.closing_only_m,
                 cfg.roof_margin_m,
                 cfg.roof_min_swing_m,
+                cfg.roof_not_nearer_than_hit,
             )
             for side in (LEFT, RIGHT)
         )

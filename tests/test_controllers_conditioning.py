@@ -250,3 +250,20 @@ def test_with_a_minimum_swing_only_a_hit_the_bank_moves_is_a_roof():
     steady = make(depression_rad=DEP, roof_margin_m=5.0, roof_min_swing_m=2.0)
     outs, roofs = _fly_over(steady, lambda t: 12.4, lambda t: 0.0)
     assert not any(roofs) and all(o[5] == o[3] for o in outs)
+
+
+def test_a_roof_not_nearer_than_its_hit_moves_out_with_a_raised_beam_never_in():
+    """roof_not_nearer_than_hit: the rolling roof of the test above is counted at its 26.6 m
+    level-beam distance while the roll lowers the right beam (its hit nearer, 20 m at 30 deg
+    right), and at the hit itself while the roll raises it (up to 46 m at 30 deg left): a bank
+    away from a roof lets it recede, a bank toward it never pulls it in; still not closing."""
+    roll_at = lambda t: math.radians(30.0) * math.sin(2.0 * math.pi * t)  # noqa: E731
+    beam = make(depression_rad=DEP, roof_margin_m=5.0, roof_not_nearer_than_hit=True)
+    outs, roofs = _fly_over(beam, lambda t: 12.4, roll_at)
+    level_m = 12.4 / math.tan(DEP)
+    assert all(roofs[24:])
+    counted = [(o[3], o[5]) for o in outs[24:]]
+    assert all(obstacle == pytest.approx(max(level_m, hit)) for hit, obstacle in counted)
+    assert any(hit < level_m - 3.0 for hit, _ in counted)  # lowered: held at the level distance
+    assert max(obstacle for _, obstacle in counted) > level_m + 15.0  # raised: out with the hit
+    assert all(o[6] == 0.0 for o in outs[24:])

@@ -359,3 +359,13 @@ def test_turn_room_wind_estimates_the_wind_from_the_law_s_gps_velocity():
     off.step(np.zeros(1), np.full((1, 2), math.nan), 0.0, 0.0, np.array([0.0, 0.0, -30.0]),
              heading, 30.0, DT, velocity_ned_mps=velocity)  # fmt: skip
     assert off._turn_room.wind_ne_mps is None
+
+
+def test_the_roof_switches_reach_both_beams():
+    """The roof variant's three keys are the conditioners' (each beam's), not the default's."""
+    cfg = dataclasses.replace(
+        GuidanceConfig(), roof_margin_m=5.0, roof_min_swing_m=2.0, roof_not_nearer_than_hit=True
+    )
+    for beam in GuidanceLaw(cfg, [[100.0, 0.0]])._conditioners:
+        assert (beam.roof_margin_m, beam.roof_min_swing_m) == (5.0, 2.0)
+        assert beam.roof_not_nearer_than_hit is True
