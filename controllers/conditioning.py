@@ -119,7 +119,8 @@ class BeamConditioner:
     tilted beam's hit on a flat roof moves with the roll (rolling toward a side brings that
     side's hit in), a phantom wall that reverses every committed turn over a low block; the
     roof stays an obstacle, as what stands beyond it is hidden from the beam (with
-    `roof_not_nearer_than_hit`, never nearer than the hit itself);
+    `roof_not_nearer_than_hit`, never nearer than the hit itself, while D_safe is below
+    `roof_at_hit_below_d_safe_m`);
     `attitude_rate_term` adds D * d(scale)/dt to the rate, so the rate of D_ned is that of the
     horizontal distance, not of the slant range that the beam's tilt also changes. `pan_rad`
     is the pan mount's reported angle (0: the paper's body-fixed beams).
@@ -141,6 +142,7 @@ class BeamConditioner:
         roof_margin_m: float = 0.0,
         roof_min_swing_m: float = 0.0,
         roof_not_nearer_than_hit: bool = False,
+        roof_at_hit_below_d_safe_m: float = INF,
     ) -> None:
         if side not in (LEFT, RIGHT):
             raise ValueError(f"side = {side!r}: expected LEFT (-1) or RIGHT (+1)")
@@ -158,6 +160,7 @@ class BeamConditioner:
         self.roof_margin_m = roof_margin_m
         self.roof_min_swing_m = roof_min_swing_m
         self.roof_not_nearer_than_hit = roof_not_nearer_than_hit
+        self.roof_at_hit_below_d_safe_m = roof_at_hit_below_d_safe_m
         self._pan_rad = 0.0
         self._x_b, self._y_b, self._z_b = body_hit_point(1.0, alpha_rad, side, depression_rad)
         self.reset()
@@ -228,7 +231,8 @@ class BeamConditioner:
             return x_h, y_h, z_h, d_ned, True, INF, 0.0, 0.0, 0.0
         if roof:  # variant: where the beam meets the roof wings level, and not closing
             obstacle_m, rate = self._roof_distance_m(z_h), 0.0
-            if self.roof_not_nearer_than_hit:  # a raised beam's farther hit moves it out
+            narrow = self.d_safe_m < self.roof_at_hit_below_d_safe_m  # no room for full bank
+            if self.roof_not_nearer_than_hit and narrow:  # a raised beam's hit moves it out
                 obstacle_m = max(obstacle_m, d_ned)
         else:
             obstacle_m, rate = d_ned, scale * range_rate_mps

@@ -242,6 +242,11 @@ class GuidanceConfig:
     # level-beam distance holds); a bank away moves it out with the raised beam's hit, instead of
     # holding it at the level-beam distance, inside a narrow street's D_safe, at full bank.
     roof_not_nearer_than_hit: bool = False
+    # With roof_not_nearer_than_hit: only while D_safe is below this (m), that is in a street
+    # narrower than the paper's D_safe fits (controllers/street.py) or near a waypoint, where a
+    # full-bank turn has no room; in wider streets a roof keeps its level-beam distance. inf =
+    # always.
+    roof_at_hit_below_d_safe_m: float = math.inf
     # D_safe grows with the turn radius at the bank limit: max(d_safe_m, k * V^2/(g tan(bank)))
     # with V = airspeed_cmd_mps; 0 = fixed D_safe (the paper).
     d_safe_turn_radii: float = 0.0
@@ -339,6 +344,8 @@ class GuidanceConfig:
         ):
             v = getattr(self, name)
             require(name, v, finite(v) and v >= 0.0, "a finite number >= 0")
+        v = self.roof_at_hit_below_d_safe_m
+        require("roof_at_hit_below_d_safe_m", v, v > 0.0, "a number > 0 (inf: always)")
         require(
             "bank_limit_deg",
             self.bank_limit_deg,

@@ -105,6 +105,7 @@ class GuidanceLaw:
                 cfg.roof_margin_m,
                 cfg.roof_min_swing_m,
                 cfg.roof_not_nearer_than_hit,
+                cfg.roof_at_hit_below_d_safe_m,
             )
             for side in (LEFT, RIGHT)
         )

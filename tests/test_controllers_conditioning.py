@@ -267,3 +267,28 @@ def test_a_roof_not_nearer_than_its_hit_moves_out_with_a_raised_beam_never_in():
     assert any(hit < level_m - 3.0 for hit, _ in counted)  # lowered: held at the level distance
     assert max(obstacle for _, obstacle in counted) > level_m + 15.0  # raised: out with the hit
     assert all(o[6] == 0.0 for o in outs[24:])
+
+
+@pytest.mark.parametrize(("d_safe_m", "at_hit"), [(25.0, True), (50.0, False)])
+def test_a_roof_keeps_its_level_distance_in_a_street_wide_enough_for_full_bank(d_safe_m, at_hit):
+    """roof_at_hit_below_d_safe_m = 45: the rolling roof counts at max(level, hit) while D_safe
+    is a 20 m street's 25 m, and at its level-beam distance alone at the paper's 50 m."""
+    roll_at = lambda t: math.radians(30.0) * math.sin(2.0 * math.pi * t)  # noqa: E731
+    beam = make(
+        depression_rad=DEP, roof_margin_m=5.0, roof_not_nearer_than_hit=True,
+        roof_at_hit_below_d_safe_m=45.0,
+    )  # fmt: skip
+    beam.d_safe_m = d_safe_m  # what the street estimator sets each tick
+    outs, _ = _fly_over(beam, lambda t: 12.4, roll_at)
+    level_m = 12.4 / math.tan(DEP)
+    counted = [(o[3], o[5]) for o in outs[24:]]
+    expected = [max(level_m, hit) if at_hit else level_m for hit, _ in counted]
+    assert [obstacle for _, obstacle in counted] == pytest.approx(expected)
+
+
+def test_the_roof_threshold_rejects_nonsense():
+    from sim3d.controllers.config import GuidanceConfig
+
+    for bad in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="roof_at_hit_below_d_safe_m"):
+            GuidanceConfig(roof_at_hit_below_d_safe_m=bad)

@@ -362,10 +362,14 @@ def test_turn_room_wind_estimates_the_wind_from_the_law_s_gps_velocity():
 
 
 def test_the_roof_switches_reach_both_beams():
-    """The roof variant's three keys are the conditioners' (each beam's), not the default's."""
+    """The roof variant's keys are the conditioners' (each beam's), not the default's."""
     cfg = dataclasses.replace(
-        GuidanceConfig(), roof_margin_m=5.0, roof_min_swing_m=2.0, roof_not_nearer_than_hit=True
+        GuidanceConfig(),
+        roof_margin_m=5.0,
+        roof_min_swing_m=2.0,
+        roof_not_nearer_than_hit=True,
+        roof_at_hit_below_d_safe_m=45.0,
     )
     for beam in GuidanceLaw(cfg, [[100.0, 0.0]])._conditioners:
         assert (beam.roof_margin_m, beam.roof_min_swing_m) == (5.0, 2.0)
-        assert beam.roof_not_nearer_than_hit is True
+        assert (beam.roof_not_nearer_than_hit, beam.roof_at_hit_below_d_safe_m) == (True, 45.0)
