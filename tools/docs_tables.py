@@ -808,6 +808,35 @@ def roof_swing_unseen() -> str:
     )
 
 
+# roof_not_nearer_than_hit on robust_swing, on its missions: always, and only below a 45 m
+# D_safe (roof_at_hit_below_d_safe_m), where the grid_b loss was and where robust_swing gained.
+def _on_swing(prefix: str, names: tuple[str, ...]) -> tuple:
+    """A variant of robust_swing, its rows `{prefix}_{row}` flown on robust_swing's missions
+    (root seed 1's and grid_b's two samples), paired with those."""
+    rows = {
+        name: (f"{label}; root seed 1", SWING_SEED1_ROWS[name], name)
+        for label, name in DISTRIBUTIONS
+    }
+    rows["irregular"] = (*rows["irregular"][:2], "s1_irregular")
+    for label, base, *_ in SWING_UNSEEN_COMPARE[:2]:  # grid_b's two samples
+        name = base.name
+        rows[name] = (label, f"swing2_{name}", name)
+    return tuple(
+        (rows[n][0], WHERE / rows[n][1], "*", WHERE / f"{prefix}_{rows[n][2]}", "*") for n in names
+    )
+
+
+ROOF_HIT_COMPARE = _on_swing("hit", ("calm", "unseen_grid_b", "unseen_s2_grid_b"))
+
+
+def roof_hit() -> str:
+    """`roof_not_nearer_than_hit` on `robust_swing`, on its missions."""
+    return _paired_table(
+        ROOF_HIT_COMPARE, "`robust_swing`", "+ roof never nearer than its hit", pooled="it",
+        where="the root seed named",
+    )  # fmt: skip
+
+
 def roof_swing_held_out() -> str:
     """`robust_swing` against `robust_waypoint` on root seed 2's missions (held out)."""
     return _paired_table(
@@ -1319,6 +1348,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "roof_swing_held_out"): roof_swing_held_out,
     ("docs/variants.md", "roof_swing_seed1"): roof_swing_seed1,
     ("docs/variants.md", "roof_swing_unseen"): roof_swing_unseen,
+    ("docs/variants.md", "roof_hit"): roof_hit,
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
