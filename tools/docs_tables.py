@@ -837,6 +837,33 @@ def roof_hit() -> str:
     )  # fmt: skip
 
 
+_HIT45_NAMES = ("calm", "narrow", "old_town", "irregular", "unseen_grid_b", "unseen_s2_grid_b")
+ROOF_HIT45_COMPARE = _on_swing("hit45", _HIT45_NAMES)
+
+
+# The same rows against the default law's (robust_waypoint's rows on those missions).
+ROOF_HIT45_DEFAULT_COMPARE = tuple(
+    (label, WHERE / (WAYPOINT_LAW[name][0] if name in WAYPOINT_LAW else name), "*", new, "*")
+    for name, (label, _, _, new, _) in zip(_HIT45_NAMES, ROOF_HIT45_COMPARE, strict=True)
+)
+
+
+def roof_hit45_default() -> str:
+    """The same against `robust_waypoint`, the default, on the same missions."""
+    return _paired_table(
+        ROOF_HIT45_DEFAULT_COMPARE, f"`{DEFAULT_PRESET}`",
+        "`robust_swing` + roof at its hit below 45 m", pooled="it", where="the root seed named",
+    )  # fmt: skip
+
+
+def roof_hit45() -> str:
+    """`roof_not_nearer_than_hit` below a 45 m D_safe on `robust_swing`, on its missions."""
+    return _paired_table(
+        ROOF_HIT45_COMPARE, "`robust_swing`", "+ roof at its hit below a 45 m D_safe",
+        pooled="it", where="the root seed named",
+    )  # fmt: skip
+
+
 def roof_swing_held_out() -> str:
     """`robust_swing` against `robust_waypoint` on root seed 2's missions (held out)."""
     return _paired_table(
@@ -1349,6 +1376,8 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "roof_swing_seed1"): roof_swing_seed1,
     ("docs/variants.md", "roof_swing_unseen"): roof_swing_unseen,
     ("docs/variants.md", "roof_hit"): roof_hit,
+    ("docs/variants.md", "roof_hit45"): roof_hit45,
+    ("docs/variants.md", "roof_hit45_default"): roof_hit45_default,
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
