@@ -3,6 +3,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 
 from sim3d.config.scenario import Scenario, override
@@ -21,10 +23,11 @@ RUN_190 = {
 }
 
 
-def _scenario(keys: dict) -> Scenario:
-    # The law these missions were traced on, the default then; each test switches one variant
-    # on it, so the default moving on does not move the moments they assert.
-    s = Scenario(city="grid_a", controller_preset="robust_waypoint")
+def _scenario(keys: dict, preset: str = "robust_waypoint") -> Scenario:
+    # The law these missions were traced on (robust_waypoint, the default then, unless named);
+    # each test switches one variant on it, so the default moving on does not move the moments
+    # they assert.
+    s = Scenario(city="grid_a", controller_preset=preset)
     for key, value in keys.items():
         s = override(s, key, value, "test")
     return s
@@ -118,3 +121,40 @@ def test_the_turn_room_commits_to_the_turn_the_remembered_walls_leave_room_for(
     assert flight.result.outcome.value == outcome
     if outcome == "collision":
         assert flight.result.metrics.time_s == pytest.approx(8.955)
+
+
+# grid_b, calm, run 0 of docs/data/where_users_fly/unseen_grid_b: 20 m streets between 60-120 m
+# towers, a low house beside the first street.
+GRID_B_RUN_0 = {
+    "city": "grid_b",
+    "seed": 1641411168,
+    "mission.start_north_m": 166.92732899129314,
+    "mission.start_east_m": 9.86094724462577,
+    "mission.heading_deg": 62.76233433550394,
+    "mission.altitude_m": 30.0,
+    "mission.waypoints": [[433.1898166823006, 527.1150354085245]],
+    "mission.time_limit_s": 5.0,
+}
+
+
+@pytest.mark.parametrize("at_hit", [False, True])
+def test_a_roof_at_its_hit_lets_a_bank_away_from_it_ease_in_a_narrow_street(at_hit):
+    """robust_swing at 4.94 s: banked left, away from a low house's roof 9.5 m below on the
+    right, the raised right beam meets it 32.9 m ahead. robust_swing counts it where a level
+    beam would, 20.3 m, inside the street's 36.9 m D_safe, and commands -37.9 deg; with the
+    roof at its hit below a 45 m D_safe it counts 32.9 m and commands -9.0, as robust_waypoint
+    does (which reaches the goal at 73.2 s; robust_swing meets a tower at 120.1 s)."""
+    from sim3d.output.recorder import MemoryRecorder
+
+    keys = {**GRID_B_RUN_0, "controller.roof_not_nearer_than_hit": at_hit,
+            "controller.roof_at_hit_below_d_safe_m": 45.0}  # fmt: skip
+    rec = MemoryRecorder()
+    fly(_scenario(keys, "robust_swing"), recorder=rec)
+    out = next(o for st, o in zip(rec.states, rec.outputs, strict=True) if st.time_s >= 4.935)
+    assert out.right.roof
+    if at_hit:
+        assert out.right.obstacle_m == pytest.approx(32.9, abs=0.3)
+        assert math.degrees(out.roll_cmd_rad) == pytest.approx(-9.0, abs=1.0)
+    else:
+        assert out.right.obstacle_m == pytest.approx(20.3, abs=0.3)
+        assert math.degrees(out.roll_cmd_rad) == pytest.approx(-37.9, abs=1.0)
