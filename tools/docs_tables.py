@@ -817,7 +817,8 @@ def _on_swing(prefix: str, names: tuple[str, ...]) -> tuple:
         name: (f"{label}; root seed 1", SWING_SEED1_ROWS[name], name)
         for label, name in DISTRIBUTIONS
     }
-    rows["irregular"] = (*rows["irregular"][:2], "s1_irregular")
+    for name in ("irregular", "default_mission", "wind_5", "wind_7", "dense"):
+        rows[name] = (*rows[name][:2], f"s1_{name}")  # flown as {prefix}_s1_{name}
     for label, base, *_ in SWING_UNSEEN_COMPARE[:2]:  # grid_b's two samples
         name = base.name
         rows[name] = (label, f"swing2_{name}", name)
@@ -837,7 +838,10 @@ def roof_hit() -> str:
     )  # fmt: skip
 
 
-_HIT45_NAMES = ("calm", "narrow", "old_town", "irregular", "unseen_grid_b", "unseen_s2_grid_b")
+_HIT45_NAMES = (
+    "calm", "default_mission", "wind_5", "wind_7", "dense", "narrow", "old_town", "irregular",
+    "unseen_grid_b", "unseen_s2_grid_b",
+)  # fmt: skip
 ROOF_HIT45_COMPARE = _on_swing("hit45", _HIT45_NAMES)
 
 
