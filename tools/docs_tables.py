@@ -786,14 +786,14 @@ def roof_swing_seed1() -> str:
 
 # And in the families nothing was tuned on (robust_waypoint's unseen_* rows, the same missions);
 # grid_b on a second sample, both laws, for the loss the first showed.
+UNSEEN = (  # (label, robust_waypoint's folder; robust_swing's is swing2_ + it)
+    ("grid_b (20 m streets, 60-120 m towers), 600 m; root seed 1", "unseen_grid_b"),
+    ("grid_b, 600 m; root seed 2", "unseen_s2_grid_b"),
+    ("helsinki (OpenStreetMap), 600 m at 30 m; root seed 1", "unseen_helsinki"),
+    ("helsinki, 600 m at 10 m; root seed 1", "unseen_helsinki_10m"),
+)
 SWING_UNSEEN_COMPARE = tuple(
-    (label, WHERE / base, "*", WHERE / f"swing2_{base}", "*")
-    for label, base in (
-        ("grid_b (20 m streets, 60-120 m towers), 600 m; root seed 1", "unseen_grid_b"),
-        ("grid_b, 600 m; root seed 2", "unseen_s2_grid_b"),
-        ("helsinki (OpenStreetMap), 600 m at 30 m; root seed 1", "unseen_helsinki"),
-        ("helsinki, 600 m at 10 m; root seed 1", "unseen_helsinki_10m"),
-    )
+    (label, WHERE / base, "*", WHERE / f"swing2_{base}", "*") for label, base in UNSEEN
 )
 
 
@@ -810,20 +810,21 @@ def roof_swing_unseen() -> str:
 
 # roof_not_nearer_than_hit on robust_swing, on its missions: always, and only below a 45 m
 # D_safe (roof_at_hit_below_d_safe_m), where the grid_b loss was and where robust_swing gained.
-def _on_swing(prefix: str, names: tuple[str, ...]) -> tuple:
-    """A variant of robust_swing, its rows `{prefix}_{row}` flown on robust_swing's missions
-    (root seed 1's and grid_b's two samples), paired with those."""
-    rows = {
-        name: (f"{label}; root seed 1", SWING_SEED1_ROWS[name], name)
-        for label, name in DISTRIBUTIONS
-    }
-    for name in ("irregular", "default_mission", "wind_5", "wind_7", "dense"):
-        rows[name] = (*rows[name][:2], f"s1_{name}")  # flown as {prefix}_s1_{name}
-    for label, base, *_ in SWING_UNSEEN_COMPARE[:2]:  # grid_b's two samples
-        name = base.name
-        rows[name] = (label, f"swing2_{name}", name)
+# The missions robust_swing flew (root seed 1's eight distributions, grid_b's two samples), by
+# name: (label, robust_waypoint's folder, robust_swing's, the suffix a variant's rows flew as).
+SWING_MISSIONS = {
+    name: (f"{label}; root seed 1", WAYPOINT_LAW[name][0], SWING_SEED1_ROWS[name],
+           name if name in ("calm", "narrow", "old_town") else f"s1_{name}")
+    for label, name in DISTRIBUTIONS
+} | {base: (label, base, f"swing2_{base}", base) for label, base in UNSEEN[:2]}  # fmt: skip
+
+
+def _on_swing(prefix: str, names: tuple[str, ...], base: int = 2) -> tuple:
+    """A variant flown on robust_swing's missions, its rows `{prefix}_{suffix}`, paired with
+    robust_swing's (base 2) or robust_waypoint's (base 1) on the same missions."""
     return tuple(
-        (rows[n][0], WHERE / rows[n][1], "*", WHERE / f"{prefix}_{rows[n][2]}", "*") for n in names
+        (m[0], WHERE / m[base], "*", WHERE / f"{prefix}_{m[3]}", "*")
+        for m in (SWING_MISSIONS[n] for n in names)
     )
 
 
@@ -846,10 +847,7 @@ ROOF_HIT45_COMPARE = _on_swing("hit45", _HIT45_NAMES)
 
 
 # The same rows against the default law's (robust_waypoint's rows on those missions).
-ROOF_HIT45_DEFAULT_COMPARE = tuple(
-    (label, WHERE / (WAYPOINT_LAW[name][0] if name in WAYPOINT_LAW else name), "*", new, "*")
-    for name, (label, _, _, new, _) in zip(_HIT45_NAMES, ROOF_HIT45_COMPARE, strict=True)
-)
+ROOF_HIT45_DEFAULT_COMPARE = _on_swing("hit45", _HIT45_NAMES, base=1)
 
 
 def roof_hit45_default() -> str:
