@@ -850,20 +850,24 @@ ROOF_HIT45_COMPARE = _on_swing("hit45", _HIT45_NAMES)
 ROOF_HIT45_DEFAULT_COMPARE = _on_swing("hit45", _HIT45_NAMES, base=1)
 
 
+def _hit45_table(compare: tuple, against_default: bool, where: str) -> str:
+    """hit45's rows paired with robust_waypoint's (the default when it was flown) or
+    robust_swing's on the same missions."""
+    if against_default:
+        labels = ("`robust_waypoint`", "`robust_swing` + roof at its hit below 45 m")
+    else:
+        labels = ("`robust_swing`", "+ roof at its hit below a 45 m D_safe")
+    return _paired_table(compare, *labels, pooled="it", where=where)
+
+
 def roof_hit45_default() -> str:
     """The same against `robust_waypoint`, the default, on the same missions."""
-    return _paired_table(
-        ROOF_HIT45_DEFAULT_COMPARE, f"`{DEFAULT_PRESET}`",
-        "`robust_swing` + roof at its hit below 45 m", pooled="it", where="the root seed named",
-    )  # fmt: skip
+    return _hit45_table(ROOF_HIT45_DEFAULT_COMPARE, True, "the root seed named")
 
 
 def roof_hit45() -> str:
     """`roof_not_nearer_than_hit` below a 45 m D_safe on `robust_swing`, on its missions."""
-    return _paired_table(
-        ROOF_HIT45_COMPARE, "`robust_swing`", "+ roof at its hit below a 45 m D_safe",
-        pooled="it", where="the root seed named",
-    )  # fmt: skip
+    return _hit45_table(ROOF_HIT45_COMPARE, False, "the root seed named")
 
 
 def roof_swing_held_out() -> str:
@@ -872,6 +876,29 @@ def roof_swing_held_out() -> str:
         SWING_HELD_OUT_COMPARE, "`robust_waypoint`", "`robust_swing`",
         pooled="it", where="held out",
     )  # fmt: skip
+
+
+# hit45 held out (root seed 2, the eight distributions), against robust_waypoint's rows and
+# robust_swing's on the same missions.
+def _hit45_held_out(base_rows: dict[str, str]) -> tuple:
+    return tuple(
+        (f"{label}; root seed 2", WHERE / base_rows[name], "*", WHERE / f"hit45_s2_{name}", "*")
+        for label, name in DISTRIBUTIONS
+    )
+
+
+HIT45_HELD_OUT_DEFAULT_COMPARE = _hit45_held_out({n: r[0] for n, r in WAYPOINT_HELD_OUT.items()})
+HIT45_HELD_OUT_COMPARE = _hit45_held_out(SWING_HELD_OUT_ROWS)
+
+
+def roof_hit45_held_out_default() -> str:
+    """hit45 against `robust_waypoint` on root seed 2's missions (held out)."""
+    return _hit45_table(HIT45_HELD_OUT_DEFAULT_COMPARE, True, "held out")
+
+
+def roof_hit45_held_out() -> str:
+    """hit45 against `robust_swing` on root seed 2's missions (held out)."""
+    return _hit45_table(HIT45_HELD_OUT_COMPARE, False, "held out")
 
 
 # commit_min_room_m = 16 on robust_waypoint, on robust_waypoint's very missions (its N = 500
@@ -1380,6 +1407,8 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "roof_hit"): roof_hit,
     ("docs/variants.md", "roof_hit45"): roof_hit45,
     ("docs/variants.md", "roof_hit45_default"): roof_hit45_default,
+    ("docs/variants.md", "roof_hit45_held_out_default"): roof_hit45_held_out_default,
+    ("docs/variants.md", "roof_hit45_held_out"): roof_hit45_held_out,
     ("docs/variants.md", "chosen_on"): chosen_on,
     ("docs/variants.md", "commit_hold"): commit_hold,
     ("docs/variants.md", "commit_full_bank"): commit_full_bank,
