@@ -82,7 +82,7 @@ knows the waypoint"): within 55 m of a waypoint D_safe is at most its distance l
 acceptance radius plus 15 m, never below 25 m, so walls and roofs beyond a goal no longer turn
 the aircraft away from it. Measured on `robust_street`'s missions in the eight distributions
 of issue 18 (2,500 paired): ahead or even in each, old_town and narrow most. The default of
-`sim3d fly`."""
+`sim3d fly` until `robust_canyon`."""
 
 ROBUST_ROOF = replace(ROBUST_WAYPOINT, roof_margin_m=5.0)
 """`robust_waypoint` with its roofs where the beams meet them level (docs/variants.md, "A roof
@@ -100,6 +100,18 @@ along at a steady depth, is no longer taken for a roof. Against `robust_waypoint
 missions: ahead in the eight distributions of issue 18 (+154 / -122 of 6,300 over root seeds
 1 and 2), behind in grid_b, a family never tuned on (+15 / -34 of 400), so not the default."""
 
+ROBUST_CANYON = replace(
+    ROBUST_SWING, roof_not_nearer_than_hit=True, roof_at_hit_below_d_safe_m=45.0
+)
+"""`robust_swing` whose roofs, in a street narrower than about 36 m (D_safe below 45 m) or near a
+waypoint, count where the beam meets them, never nearer (docs/variants.md, "Only where a
+full-bank turn has no room"): there a roof counted at its level-beam distance held a full-bank
+turn away from a low house across a 20 m street. Flown as `--controller_preset robust_swing
+--controller.roof_not_nearer_than_hit true --controller.roof_at_hit_below_d_safe_m 45` on
+`robust_waypoint`'s missions: ahead in the eight distributions of issue 18 (+139 / -108 of
+5,900 over root seeds 1 and 2; 12 of the 16 targets met against 10), behind in grid_b, a family
+never tuned on (+18 / -26 of 400, not resolved). The default of `sim3d fly`."""
+
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
     "jsbsim_tuned": JSBSIM_TUNED,
@@ -111,6 +123,7 @@ PRESETS: dict[str, GuidanceConfig] = {
     "robust_waypoint": ROBUST_WAYPOINT,
     "robust_roof": ROBUST_ROOF,
     "robust_swing": ROBUST_SWING,
+    "robust_canyon": ROBUST_CANYON,
 }
 
 

@@ -49,15 +49,12 @@ def test_robust_street_is_robust_lead_with_the_measured_street_d_safe():
 
 def test_robust_waypoint_is_robust_street_with_the_measured_waypoint_margin():
     """docs/variants.md measured `robust_waypoint` as robust_street + d_safe_waypoint_margin_m =
-    15 (flown that way): the preset must be exactly that, and the default."""
+    15 (flown that way): the preset must be exactly that."""
     from dataclasses import asdict
-
-    from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET
 
     wp, street = asdict(PRESETS["robust_waypoint"]), asdict(PRESETS["robust_street"])
     assert {k for k in wp if wp[k] != street[k]} == {"d_safe_waypoint_margin_m"}
     assert (wp["d_safe_waypoint_margin_m"], street["d_safe_waypoint_margin_m"]) == (15.0, 0.0)
-    assert DEFAULT_CONTROLLER_PRESET == "robust_waypoint"
 
 
 def test_robust_roof_is_robust_waypoint_with_the_measured_roof_margin():
@@ -79,6 +76,30 @@ def test_robust_swing_is_robust_roof_with_the_measured_swing():
     swing, roof = asdict(PRESETS["robust_swing"]), asdict(PRESETS["robust_roof"])
     assert {k for k in swing if swing[k] != roof[k]} == {"roof_min_swing_m"}
     assert (swing["roof_min_swing_m"], roof["roof_min_swing_m"]) == (2.0, 0.0)
+
+
+def test_robust_canyon_is_the_law_its_rows_flew_and_the_default():
+    """The default's rows (docs/data/where_users_fly/hit45_*) were flown as robust_swing plus two
+    controller keys; the preset must be that law exactly, key for key, read from the rows' own
+    sweep.json, and robust_swing plus those two keys only."""
+    import json
+    from dataclasses import asdict
+    from pathlib import Path
+
+    from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET, Scenario, override
+
+    rows = Path(__file__).parents[1] / "docs/data/where_users_fly"
+    for folder in ("hit45_calm", "hit45_s2_calm", "hit45_unseen_grid_b"):
+        flown = Scenario()
+        for key, value in json.loads((rows / folder / "sweep.json").read_text())["fixed"]:
+            flown = override(flown, key, value, folder)
+        assert flown.controller == PRESETS["robust_canyon"], folder
+    canyon, swing = asdict(PRESETS["robust_canyon"]), asdict(PRESETS["robust_swing"])
+    assert {k for k in canyon if canyon[k] != swing[k]} == {
+        "roof_not_nearer_than_hit",
+        "roof_at_hit_below_d_safe_m",
+    }
+    assert DEFAULT_CONTROLLER_PRESET == "robust_canyon"
 
 
 def test_shipped_files_name_themselves_and_differ_from_their_base():

@@ -203,7 +203,18 @@ def choosing() -> str:
 
 
 GALLERY = (  # (sweep folder under docs/data, setting, label, figure name)
-    ("where_users_fly/wp15_calm", "baseline", "`robust_waypoint` (the default)",
+    ("where_users_fly/hit45_calm", "baseline", "`robust_canyon` (the default)",
+     "failure_robust_canyon"),
+    ("where_users_fly/hit45_s1_default_mission", "baseline",
+     "`robust_canyon`, `sim3d fly`'s mission", "failure_robust_canyon_default_mission"),
+    ("where_users_fly/hit45_old_town", "baseline", "`robust_canyon`, old_town",
+     "failure_robust_canyon_old_town"),
+    ("where_users_fly/hit45_s1_irregular", "baseline", "`robust_canyon`, irregular",
+     "failure_robust_canyon_irregular"),
+    ("where_users_fly/hit45_s1_wind_5", "wind.from_deg=270",
+     "`robust_canyon`, 5 m/s wind from the west, light turbulence",
+     "failure_robust_canyon_wind_5"),
+    ("where_users_fly/wp15_calm", "baseline", "`robust_waypoint` (the default before)",
      "failure_robust_waypoint"),
     ("where_users_fly/wp15_default_mission", "baseline",
      "`robust_waypoint`, `sim3d fly`'s mission", "failure_robust_waypoint_default_mission"),
@@ -432,9 +443,6 @@ WAYPOINT_HELD_OUT = {
     "wind_5": ("oncourse_s2_wind_5", "*"),
     "wind_7": ("oncourse_s2_wind_7", "*"),
 }
-# The default law, robust_waypoint, and its rows (the README's headline, issue 18's targets).
-DEFAULT_PRESET = "robust_waypoint"
-DEFAULT_LAW, HELD_OUT = WAYPOINT_LAW, WAYPOINT_HELD_OUT
 # robust_swing's rows, flown as `--controller_preset robust_roof --controller.roof_min_swing_m 2`
 # (a test pins the preset to exactly that) on robust_waypoint's missions (in wind on course).
 SWING_SEED1_ROWS = {
@@ -443,6 +451,15 @@ SWING_SEED1_ROWS = {
     "dense": "swing2_dense", "narrow": "swing2_narrow", "old_town": "swing2_old_town",
 }  # fmt: skip
 SWING_HELD_OUT_ROWS = {name: f"swing2_s2_{name}" for name in SWING_SEED1_ROWS}
+# The default law since issue 18's twelfth session, robust_canyon, and its rows (the README's
+# headline, issue 18's targets): flown as `--controller_preset robust_swing` plus its two roof
+# keys (a test pins the preset to the rows' own keys), on robust_swing's missions.
+DEFAULT_PRESET = "robust_canyon"
+DEFAULT_LAW = {
+    name: (f"hit45_{name}" if name in ("calm", "narrow", "old_town") else f"hit45_s1_{name}", "*")
+    for name in SWING_SEED1_ROWS
+}
+HELD_OUT = {name: (f"hit45_s2_{name}", "*") for name in SWING_SEED1_ROWS}
 DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
@@ -816,7 +833,7 @@ SWING_MISSIONS = {
     name: (f"{label}; root seed 1", WAYPOINT_LAW[name][0], SWING_SEED1_ROWS[name],
            name if name in ("calm", "narrow", "old_town") else f"s1_{name}")
     for label, name in DISTRIBUTIONS
-} | {base: (label, base, f"swing2_{base}", base) for label, base in UNSEEN[:2]}  # fmt: skip
+} | {base: (label, base, f"swing2_{base}", base) for label, base in UNSEEN}  # fmt: skip
 
 
 def _on_swing(prefix: str, names: tuple[str, ...], base: int = 2) -> tuple:
@@ -889,6 +906,15 @@ def _hit45_held_out(base_rows: dict[str, str]) -> tuple:
 
 HIT45_HELD_OUT_DEFAULT_COMPARE = _hit45_held_out({n: r[0] for n, r in WAYPOINT_HELD_OUT.items()})
 HIT45_HELD_OUT_COMPARE = _hit45_held_out(SWING_HELD_OUT_ROWS)
+
+
+# The default in the families nothing was tuned on, against robust_waypoint's rows.
+CANYON_UNSEEN_COMPARE = _on_swing("hit45", tuple(base for _, base in UNSEEN), base=1)
+
+
+def canyon_unseen() -> str:
+    """`robust_canyon` against `robust_waypoint` in the families nothing was tuned on."""
+    return _hit45_table(CANYON_UNSEEN_COMPARE, True, "the root seed named")
 
 
 def roof_hit45_held_out_default() -> str:
@@ -1219,24 +1245,34 @@ def ray_count_waypoint() -> str:
     )
 
 
-def targets() -> str:
-    """Where the default law stands against the issue's targets, on the missions the variants
-    were judged on (root seed 1) and on held-out ones (root seed 2)."""
+def _targets(preset: str, law: dict, held_out: dict) -> str:
+    """Where a law stands against the issue's targets, on the missions the variants were
+    judged on (root seed 1) and on held-out ones (root seed 2)."""
     lines = [
-        f"| setting | target | `{DEFAULT_PRESET}`, root seed 1 [95 % CI] | met | "
+        f"| setting | target | `{preset}`, root seed 1 [95 % CI] | met | "
         "held out: root seed 2 [95 % CI] | met |",
         "| --- | ---: | --- | --- | --- | --- |",
     ]
     folders = []
     for label, target, name in TARGETS:
         cells = []
-        for which in (DEFAULT_LAW, HELD_OUT):
+        for which in (law, held_out):
             rows = _default_law_rows(name, which)
             folders.append(WHERE / which[name][0])
             met = "yes" if sum(r.reached for r in rows) / len(rows) >= target / 100 else "no"
             cells += [_rate(rows), met]
         lines.append(f"| {label} | >= {target:g} % | " + " | ".join(cells) + " |")
     return "\n".join([*lines, "", _code_line(*folders)])
+
+
+def targets() -> str:
+    """`robust_waypoint` (the default until robust_canyon) against the issue's targets."""
+    return _targets("robust_waypoint", WAYPOINT_LAW, WAYPOINT_HELD_OUT)
+
+
+def targets_default() -> str:
+    """The default law against the issue's targets."""
+    return _targets(DEFAULT_PRESET, DEFAULT_LAW, HELD_OUT)
 
 
 def chosen_on() -> str:
@@ -1373,6 +1409,8 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "robust_track"): robust_track,
     ("docs/variants.md", "families"): families,
     ("docs/variants.md", "targets"): targets,
+    ("docs/variants.md", "targets_default"): targets_default,
+    ("docs/variants.md", "canyon_unseen"): canyon_unseen,
     ("docs/variants.md", "closing_only"): closing_only,
     ("docs/variants.md", "shaped_navigation"): shaped_navigation,
     ("docs/sweeps.md", "paper_law"): paper_law,

@@ -2,7 +2,7 @@
 once, against its city, into a frozen `FlightConfig`.
 
 Resolution is the one place where values meet: the controller preset is the scenario's, else
-the one the city's default mission names (the paper's cities name "paper"), else "robust_waypoint",
+the one the city's default mission names (the paper's cities name "paper"), else "robust_canyon",
 with the scenario's [controller] keys on top; the beams are mounted at the depression that
 controller asks for; the controller flies the sensor's gap angle and the mission's airspeed
 and acceptance radius; the mission is the scenario's [mission] over the city's default. The

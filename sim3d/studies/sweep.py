@@ -76,6 +76,8 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_roof": (("controller.roof_margin_m", 0.0),),
     # robust_swing's one, back to robust_roof's (docs/variants.md, "A roof the bank moves")
     "no_swing": (("controller.roof_min_swing_m", 0.0),),
+    # robust_canyon's one, back to robust_swing's (docs/variants.md, "Only where a full-bank ...")
+    "no_canyon": (("controller.roof_not_nearer_than_hit", False),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
