@@ -917,6 +917,24 @@ def canyon_unseen() -> str:
     return _hit45_table(CANYON_UNSEEN_COMPARE, True, "the root seed named")
 
 
+# A pilot: a wider V (sensor.alpha_deg 50 and 60 against the paper's 40) on the default, on
+# the first 200 of its calm grid_a and irregular missions (root seed 1).
+WIDE_V_COMPARE = tuple(
+    (f"{label}, alpha {alpha} deg; root seed 1 (its first 200)", WHERE / base, "*",
+     WHERE / f"widev_{name}", f"sensor.alpha_deg={alpha}", "first")
+    for label, name, base in (("grid_a, calm, one 600 m leg", "calm", "hit45_calm"),
+                              ("irregular, calm, 600 m", "irregular", "hit45_s1_irregular"))
+    for alpha in (50, 60)
+)  # fmt: skip
+
+
+def wide_v_default() -> str:
+    """A wider V on `robust_canyon`, the default, on its own missions."""
+    return _paired_table(
+        WIDE_V_COMPARE, "`robust_canyon` (alpha 40 deg)", "wider V", pooled="a wider V"
+    )
+
+
 def roof_hit45_held_out_default() -> str:
     """hit45 against `robust_waypoint` on root seed 2's missions (held out)."""
     return _hit45_table(HIT45_HELD_OUT_DEFAULT_COMPARE, True, "held out")
@@ -1411,6 +1429,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "targets"): targets,
     ("docs/variants.md", "targets_default"): targets_default,
     ("docs/variants.md", "canyon_unseen"): canyon_unseen,
+    ("docs/variants.md", "wide_v_default"): wide_v_default,
     ("docs/variants.md", "closing_only"): closing_only,
     ("docs/variants.md", "shaped_navigation"): shaped_navigation,
     ("docs/sweeps.md", "paper_law"): paper_law,
