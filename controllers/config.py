@@ -129,6 +129,9 @@ class GuidanceConfig:
     # plane. Owned here, not by the sensor, because it is part of a variant (docs/variants.md):
     # tilted down, the beams see the roofs of buildings lower than the flight altitude.
     depression_deg: float = 0.0
+    # > 0: at the mission's altitude, tilted no steeper than meets level ground this far ahead
+    # (m), so a low flight still sees walls beyond D_safe (sim3d/config/flight.py); 0 = off.
+    depression_ground_min_m: float = 0.0
     d_safe_m: float = 50.0  # paper: D_safe = 50 m
     rate_weight_s: float = 1.0  # w in PID input E + w dD/dt; the paper adds them, w = 1 s
     rate_deadband_mps: float = 0.0  # closing slower than this is ignored; 0 = the paper
@@ -157,11 +160,9 @@ class GuidanceConfig:
     # path closes at about the airspeed, a street's two side walls hardly at all while the
     # aircraft weaves between them (there, the sum centres). 0 = any closing.
     commit_closing_mps: float = 0.0
-    # A committed turn may bank up to this (deg; 0 = bank_limit_deg, as every other mode): a
-    # turn begun with too little room, at the bank limit, is irregular's commonest collision.
-    # 45 deg at 10 m/s is a 10.2 m radius against 40 deg's 12.2 m, within the airframe's
-    # load-factor limit (52 deg at 10 m/s, aircraft/twinstar/systems/autopilot.xml). Measured
-    # at 45: even (docs/variants.md, "A committed turn that banks further").
+    # A committed turn may bank up to this (deg; 0 = bank_limit_deg): 45 deg at 10 m/s is a
+    # 10.2 m radius against 40's 12.2 m, within the airframe's load-factor limit (52 deg,
+    # aircraft/twinstar/systems/autopilot.xml); even at 45 ("A committed turn that banks ...").
     commit_bank_limit_deg: float = 0.0
     # A committed turn banks to its limit at once while both sides act (False: the larger PID
     # output, which reaches the limit only 17.5 m inside D_safe at kp 0.04): a wall ahead is
@@ -212,9 +213,8 @@ class GuidanceConfig:
     pan_deadband_deg: float = 5.0
     # The crab's low-pass time constant once a wind's crab is established (s): blended from
     # the 1 s that keeps calm air's sideslip off the beams (below the deadband) to this (above
-    # twice it). In a wind a turn swings the crab by tens of degrees in a couple of seconds
-    # (into the wind the course turns faster than the nose), and a 1 s lag leaves the beams
-    # behind the track. 1.0 = the same low-pass everywhere (docs/variants.md: no better at 0.25).
+    # twice it): in a wind a turn swings the crab by tens of degrees in a couple of seconds.
+    # 1.0 = the same low-pass everywhere (docs/variants.md: no better at 0.25).
     crab_tau_wind_s: float = 1.0
     # Look into the turn: the pan mount leads the V by the turn this many seconds ahead, the
     # coordinated turn rate g tan(roll) / V (V = airspeed_cmd_mps) times this, toward the
@@ -323,6 +323,7 @@ class GuidanceConfig:
             "a time >= 0.02 s (1 = the calm-air low-pass everywhere)",
         )
         for name in (
+            "depression_ground_min_m",
             "rate_weight_s",
             "rate_deadband_mps",
             "ground_margin_m",

@@ -190,3 +190,25 @@ def test_a_city_can_name_the_preset_its_mission_was_designed_for():
     s2 = override(s, "controller_preset", "robust", "t")
     g2 = resolve_flight(s2, city).controller
     assert g2.logic_policy == "commit" and g2.d_safe_m == 45.0
+
+
+def test_low_flights_mount_the_beams_no_steeper_than_meets_the_ground_that_far_ahead():
+    """controller.depression_ground_min_m: at 10 m the default's 25 degree beams would meet the
+    street 21 m ahead; with 50 m they tilt atan(10 / 50) = 11.3 degrees, the controller and the
+    mount alike. At 30 m (atan(30 / 50) = 31 degrees) the 25 degrees stand, and off (0) nothing
+    changes at any altitude."""
+    grid = generate_city(load_preset("grid_a"))
+
+    def resolved(altitude_m: float, ground_m: float):
+        s = override(Scenario(), "mission.altitude_m", altitude_m, "t")
+        s = override(s, "controller.depression_ground_min_m", ground_m, "t")
+        flight = resolve_flight(s, grid)
+        assert flight.sensor.depression_deg == flight.controller.depression_deg
+        return flight.controller.depression_deg
+
+    assert resolved(10.0, 50.0) == pytest.approx(math.degrees(math.atan(10.0 / 50.0)))
+    assert resolved(10.0, 50.0) == pytest.approx(11.31, abs=0.01)
+    assert resolved(30.0, 50.0) == 25.0
+    assert resolved(10.0, 0.0) == 25.0
+    with pytest.raises(ConfigError, match=r"depression_ground_min_m = -5.0: expected"):
+        resolved(10.0, -5.0)

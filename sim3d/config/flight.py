@@ -4,7 +4,8 @@ once, against its city, into a frozen `FlightConfig`.
 Resolution is the one place where values meet: the controller preset is the scenario's, else
 the one the city's default mission names (the paper's cities name "paper"), else "robust_canyon",
 with the scenario's [controller] keys on top; the beams are mounted at the depression that
-controller asks for; the controller flies the sensor's gap angle and the mission's airspeed
+controller asks for (no steeper than its `depression_ground_min_m` allows at the mission's
+altitude); the controller flies the sensor's gap angle and the mission's airspeed
 and acceptance radius; the mission is the scenario's [mission] over the city's default. The
 loop, the recorder, the summary and a sweep row read this, never the request, so no value is
 overwritten after it is read, and `controller_preset` names the preset actually flown.
@@ -109,6 +110,20 @@ class FlightConfig:
     world: WorldConfig
 
 
+def beams_for_altitude(controller: GuidanceConfig, altitude_m: float) -> GuidanceConfig:
+    """`controller` with its beams tilted no steeper than meets level ground
+    `depression_ground_min_m` ahead at `altitude_m` (0: off). 25 degrees down meets the ground
+    21 m ahead at 10 m, inside D_safe, and a ground return is no obstacle: a wall is seen only
+    nearer than that (docs/variants.md, "Beams for a low flight")."""
+    ground_m = controller.depression_ground_min_m
+    if ground_m <= 0.0:
+        return controller
+    steepest_deg = math.degrees(math.atan2(altitude_m, ground_m))
+    if controller.depression_deg <= steepest_deg:
+        return controller
+    return dataclasses.replace(controller, depression_deg=steepest_deg)
+
+
 def resolve_flight(scenario: Scenario, city: City) -> FlightConfig:
     """`scenario` resolved against `city` (already generated). Raises the user's error (a bad
     mission point, an unknown controller preset) with one line."""
@@ -126,6 +141,7 @@ def resolve_flight(scenario: Scenario, city: City) -> FlightConfig:
         )
     else:
         preset, controller = DEFAULT_CONTROLLER_PRESET, scenario.controller
+    controller = beams_for_altitude(controller, mission.altitude_m)
     sensor = dataclasses.replace(scenario.sensor, depression_deg=controller.depression_deg)
     controller = dataclasses.replace(
         controller,
