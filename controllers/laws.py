@@ -101,7 +101,12 @@ missions: ahead in the eight distributions of issue 18 (+154 / -122 of 6,300 ove
 1 and 2), behind in grid_b, a family never tuned on (+15 / -34 of 400), so not the default."""
 
 ROBUST_CANYON = replace(
-    ROBUST_SWING, roof_not_nearer_than_hit=True, roof_at_hit_below_d_safe_m=45.0
+    ROBUST_SWING,
+    roof_not_nearer_than_hit=True,
+    roof_at_hit_below_d_safe_m=45.0,
+    # Below 23 m (50 m x tan 25 deg) the beams tilt less, to meet the ground 50 m ahead;
+    # at every city's own altitude (25-30 m) they stay at 25 deg: the rows below are its flights.
+    depression_ground_min_m=50.0,
 )
 """`robust_swing` whose roofs, in a street narrower than about 36 m (D_safe below 45 m) or near a
 waypoint, count where the beam meets them, never nearer (docs/variants.md, "Only where a
@@ -110,7 +115,9 @@ turn away from a low house across a 20 m street. Flown as `--controller_preset r
 --controller.roof_not_nearer_than_hit true --controller.roof_at_hit_below_d_safe_m 45` on
 `robust_waypoint`'s missions: ahead in the eight distributions of issue 18 (+139 / -108 of
 5,900 over root seeds 1 and 2; 12 of the 16 targets met against 10), behind in grid_b, a family
-never tuned on (+18 / -26 of 400, not resolved). The default of `sim3d fly`."""
+never tuned on (+18 / -26 of 400, not resolved). Flown lower than 23 m its beams tilt no
+steeper than meets the ground 50 m ahead (docs/variants.md, "Beams for a low flight"; helsinki
+at 10 m 68.5 -> 86.0 %). The default of `sim3d fly`."""
 
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,

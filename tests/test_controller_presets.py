@@ -80,24 +80,36 @@ def test_robust_swing_is_robust_roof_with_the_measured_swing():
 
 def test_robust_canyon_is_the_law_its_rows_flew_and_the_default():
     """The default's rows (docs/data/where_users_fly/hit45_*) were flown as robust_swing plus two
-    controller keys; the preset must be that law exactly, key for key, read from the rows' own
-    sweep.json, and robust_swing plus those two keys only."""
+    roof keys, at the cities' own 25-30 m. Resolved for such a flight, the preset must be that
+    law exactly, key for key (the keys read from the rows' own sweep.json): its third key, the
+    beams' tilt for a low flight, does not act there. And robust_swing plus those three only."""
     import json
-    from dataclasses import asdict
+    from dataclasses import asdict, replace
     from pathlib import Path
 
+    from sim3d.cities.generate import generate_city
+    from sim3d.cities.registry import load_preset
+    from sim3d.config.flight import resolve_flight
     from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET, Scenario, override
 
     rows = Path(__file__).parents[1] / "docs/data/where_users_fly"
+    city = generate_city(load_preset("grid_a"))
     for folder in ("hit45_calm", "hit45_s2_calm", "hit45_unseen_grid_b"):
         flown = Scenario()
         for key, value in json.loads((rows / folder / "sweep.json").read_text())["fixed"]:
             flown = override(flown, key, value, folder)
-        assert flown.controller == PRESETS["robust_canyon"], folder
+        for altitude_m in (25.0, 30.0):
+            at = override(Scenario(), "mission.altitude_m", altitude_m, "t")
+            flown_at = override(flown, "mission.altitude_m", altitude_m, "t")
+            default = resolve_flight(at, city).controller
+            assert default.depression_deg == 25.0  # the tilt the rows flew
+            same_law = replace(default, depression_ground_min_m=0.0)
+            assert same_law == resolve_flight(flown_at, city).controller, folder
     canyon, swing = asdict(PRESETS["robust_canyon"]), asdict(PRESETS["robust_swing"])
     assert {k for k in canyon if canyon[k] != swing[k]} == {
         "roof_not_nearer_than_hit",
         "roof_at_hit_below_d_safe_m",
+        "depression_ground_min_m",
     }
     assert DEFAULT_CONTROLLER_PRESET == "robust_canyon"
 

@@ -935,6 +935,40 @@ def wide_v_default() -> str:
     )
 
 
+# Beams for a low flight: robust_canyon without and with depression_ground_min_m = 50, below
+# the 23 m where it acts (helsinki at 10 m against the default's own rows there; helsinki and
+# grid_a at 20 m, both in one sweep) and at the cities' own 25-30 m, where it does not (their
+# first 100 missions); and a fixed tilt at 10 m, the pilot before it.
+_G = "controller.depression_ground_min_m"
+GROUND_COMPARE = (
+    ("helsinki, 600 m at 10 m; root seed 1", WHERE / "hit45_unseen_helsinki_10m", "*",
+     WHERE / "ground50_helsinki_10m", "*"),
+    ("helsinki, 600 m at 20 m; root seed 1", WHERE / "ground50_helsinki_20m", f"{_G}=0",
+     WHERE / "ground50_helsinki_20m", f"{_G}=50"),
+    ("grid_a, calm, 600 m at 20 m; root seed 1", WHERE / "ground50_grid_a_20m", f"{_G}=0",
+     WHERE / "ground50_grid_a_20m", f"{_G}=50"),
+    ("grid_a, calm, one 600 m leg at 30 m; root seed 1 (its first 100)", WHERE / "hit45_calm",
+     "*", WHERE / "ground50_calm", "*", "first"),
+    ("dense, calm, 600 m at 25 m; root seed 1 (its first 100)", WHERE / "hit45_s1_dense", "*",
+     WHERE / "ground50_dense", "*", "first"),
+)  # fmt: skip
+TILT_PILOT_COMPARE = tuple(
+    (f"helsinki, 600 m at 10 m, {deg} deg down; root seed 1", WHERE / "hit45_unseen_helsinki_10m",
+     "*", WHERE / "depr_helsinki_10m", f"controller.depression_deg={deg}")
+    for deg in (11, 15)
+)  # fmt: skip
+
+
+def ground_low() -> str:
+    """`depression_ground_min_m = 50` on `robust_canyon`, below and at the cities' altitudes."""
+    return _paired_table(GROUND_COMPARE, "25 deg down", "+ ground no nearer than 50 m", pooled="it")
+
+
+def tilt_pilot() -> str:
+    """The default's beams at a fixed lower tilt at 10 m (the pilot)."""
+    return _paired_table(TILT_PILOT_COMPARE, "25 deg down", "the tilt named", pooled="")
+
+
 def roof_hit45_held_out_default() -> str:
     """hit45 against `robust_waypoint` on root seed 2's missions (held out)."""
     return _hit45_table(HIT45_HELD_OUT_DEFAULT_COMPARE, True, "held out")
@@ -1430,6 +1464,8 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "targets_default"): targets_default,
     ("docs/variants.md", "canyon_unseen"): canyon_unseen,
     ("docs/variants.md", "wide_v_default"): wide_v_default,
+    ("docs/variants.md", "ground_low"): ground_low,
+    ("docs/variants.md", "tilt_pilot"): tilt_pilot,
     ("docs/variants.md", "closing_only"): closing_only,
     ("docs/variants.md", "shaped_navigation"): shaped_navigation,
     ("docs/sweeps.md", "paper_law"): paper_law,
