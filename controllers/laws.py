@@ -104,8 +104,8 @@ ROBUST_CANYON = replace(
     ROBUST_SWING,
     roof_not_nearer_than_hit=True,
     roof_at_hit_below_d_safe_m=45.0,
-    # Below 23 m (50 m x tan 25 deg) the beams tilt less, to meet the ground 50 m ahead;
-    # at every city's own altitude (25-30 m) they stay at 25 deg: the rows below are its flights.
+    # Below 23 m (50 m x tan 25 deg) the beams tilt less, to meet the ground 50 m ahead; at
+    # every city's own altitude (25-30 m) they stay at 25 deg, so the hit45_* rows are its own.
     depression_ground_min_m=50.0,
 )
 """`robust_swing` whose roofs, in a street narrower than about 36 m (D_safe below 45 m) or near a
