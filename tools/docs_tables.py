@@ -945,6 +945,8 @@ GROUND_COMPARE = (
      WHERE / "ground50_helsinki_10m", "*"),
     ("helsinki, 600 m at 20 m; root seed 1", WHERE / "ground50_helsinki_20m", f"{_G}=0",
      WHERE / "ground50_helsinki_20m", f"{_G}=50"),
+    ("grid_a, calm, 600 m at 15 m; root seed 1", WHERE / "alt15_grid_a", f"{_G}=0",
+     WHERE / "alt15_grid_a", f"{_G}=50"),
     ("grid_a, calm, 600 m at 20 m; root seed 1", WHERE / "ground50_grid_a_20m", f"{_G}=0",
      WHERE / "ground50_grid_a_20m", f"{_G}=50"),
     ("grid_a, calm, one 600 m leg at 30 m; root seed 1 (its first 100)", WHERE / "hit45_calm",
@@ -962,6 +964,26 @@ TILT_PILOT_COMPARE = tuple(
 def ground_low() -> str:
     """`depression_ground_min_m = 50` on `robust_canyon`, below and at the cities' altitudes."""
     return _paired_table(GROUND_COMPARE, "25 deg down", "+ ground no nearer than 50 m", pooled="it")
+
+
+# The default at the altitude a user flies: (label, folder, setting) of its rows.
+ALTITUDES = (
+    ("helsinki, 10 m (beams 11.3 deg down)", "ground50_helsinki_10m", "*"),
+    ("grid_a, 15 m (16.7 deg)", "alt15_grid_a", f"{_G}=50"),
+    ("grid_a, 20 m (21.8 deg)", "ground50_grid_a_20m", f"{_G}=50"),
+    ("grid_a, 30 m, the city's own (25 deg)", "hit45_calm", "*"),
+    ("grid_a, 45 m (25 deg)", "alt45_grid_a", "*"),
+)
+
+
+def default_altitudes() -> str:
+    """The default law's success by the altitude flown (calm, 600 m, root seed 1)."""
+    lines = ["| city, altitude (the beams' tilt) | reached [95 % CI] |", "| --- | --- |"]
+    for label, folder, setting in ALTITUDES:
+        rows = (read_results(WHERE / folder / "results.csv") if setting == "*"
+                else _rows_by_setting(WHERE / folder)[setting])  # fmt: skip
+        lines.append(f"| {label} | {_rate(rows)} |")
+    return "\n".join([*lines, "", _code_line(*(WHERE / f for _, f, _ in ALTITUDES))])
 
 
 def tilt_pilot() -> str:
@@ -1466,6 +1488,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "wide_v_default"): wide_v_default,
     ("docs/variants.md", "ground_low"): ground_low,
     ("docs/variants.md", "tilt_pilot"): tilt_pilot,
+    ("docs/variants.md", "default_altitudes"): default_altitudes,
     ("docs/variants.md", "closing_only"): closing_only,
     ("docs/variants.md", "shaped_navigation"): shaped_navigation,
     ("docs/sweeps.md", "paper_law"): paper_law,
