@@ -158,3 +158,34 @@ def test_a_roof_at_its_hit_lets_a_bank_away_from_it_ease_in_a_narrow_street(at_h
     else:
         assert out.right.obstacle_m == pytest.approx(20.3, abs=0.3)
         assert math.degrees(out.roll_cmd_rad) == pytest.approx(-37.9, abs=1.0)
+
+
+# helsinki at 10 m, run 14 of docs/data/where_users_fly/hit45_unseen_helsinki_10m: the case
+# traced in docs/variants.md ("In families it was never tuned or measured on").
+HELSINKI_10M_RUN_14 = {
+    "seed": 944647869,
+    "mission.start_north_m": 910.9772016038747,
+    "mission.start_east_m": 48.27217916861796,
+    "mission.heading_deg": 62.012913244263714,
+    "mission.altitude_m": 10.0,
+    "mission.waypoints": [[1172.9688905577336, 541.2749014189134]],
+    "mission.time_limit_s": 15.0,
+}
+
+
+@pytest.mark.parametrize(("ground_m", "outcome"), [(0.0, "collision"), (50.0, "timeout")])
+def test_beams_for_a_low_flight_see_the_wall_a_25_degree_tilt_meets_too_late(ground_m, outcome):
+    """robust_canyon, the default, at 10 m. With its beams at 25 degrees (the rule off) they meet
+    the street 21 m ahead and the aircraft meets a wall at 9.33 s; tilted to meet the ground
+    50 m ahead (11.3 degrees) it is flying at 15 s (the whole mission reaches its goal at
+    68.3 s)."""
+    s = Scenario(city="helsinki", controller_preset="robust_canyon")
+    for key, value in {
+        **HELSINKI_10M_RUN_14,
+        "controller.depression_ground_min_m": ground_m,
+    }.items():
+        s = override(s, key, value, "test")
+    flight = fly(s)
+    assert flight.result.outcome.value == outcome
+    if outcome == "collision":
+        assert flight.result.metrics.time_s == pytest.approx(9.33)
