@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 import json
+import math
 import sys
 from pathlib import Path
 
@@ -88,3 +89,30 @@ def test_gallery_flies_a_city_mission_row_on_the_citys_own_waypoints():
     assert argv[argv.index("--controller.track_sensing") + 1] == "true"
     drawn = gallery.fly_command(row, row.setting, fixed, Path("f.png"), None)
     assert "--mission.waypoints" in drawn
+
+
+def test_commit_room_truth_follows_each_turn_to_the_first_wall():
+    """tools/commit_room_truth.py: heading north from the origin, a 10 m wall block 20 m east
+    blocks a right turn (radius 12.2 m at 40 deg and 10 m/s, its circle reaching 24.3 m east)
+    after less than a half circle and leaves the left turn whole; mirrored, the other way."""
+    from shapely.geometry import box
+    from shapely.strtree import STRtree
+
+    tool = _tool("commit_room_truth")
+    radius_m = tool.turn_radius_m(10.0, 40.0)
+    assert radius_m == pytest.approx(12.15, abs=0.01)
+    east_wall = [box(20.0, -50.0, 30.0, 50.0)]  # (east, north) bounds
+    tree = STRtree(east_wall)
+    right = tool.free_arc_deg(0.0, 0.0, 0.0, radius_m, True, tree, east_wall)
+    left = tool.free_arc_deg(0.0, 0.0, 0.0, radius_m, False, tree, east_wall)
+    assert 30 < right < 180 and left == 360
+    west_wall = [box(-30.0, -50.0, -20.0, 50.0)]
+    tree = STRtree(west_wall)
+    assert tool.free_arc_deg(0.0, 0.0, 0.0, radius_m, False, tree, west_wall) == right
+    assert tool.free_arc_deg(0.0, 0.0, 0.0, radius_m, True, tree, west_wall) == 360
+    # Which way round: a block ahead and to the right is met within the first quarter turn.
+    ahead_right = [box(8.0, 8.0, 30.0, 30.0)]
+    tree = STRtree(ahead_right)
+    assert tool.free_arc_deg(0.0, 0.0, 0.0, radius_m, True, tree, ahead_right) < 90
+    # Heading east (90 deg), the same block lies ahead and to the left.
+    assert tool.free_arc_deg(0.0, 0.0, math.pi / 2, radius_m, False, tree, ahead_right) < 90
