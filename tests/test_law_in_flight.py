@@ -23,11 +23,11 @@ RUN_190 = {
 }
 
 
-def _scenario(keys: dict, preset: str = "robust_waypoint") -> Scenario:
+def _scenario(keys: dict, preset: str = "robust_waypoint", city: str = "grid_a") -> Scenario:
     # The law these missions were traced on (robust_waypoint, the default then, unless named);
     # each test switches one variant on it, so the default moving on does not move the moments
     # they assert.
-    s = Scenario(city="grid_a", controller_preset=preset)
+    s = Scenario(city=city, controller_preset=preset)
     for key, value in keys.items():
         s = override(s, key, value, "test")
     return s
@@ -179,13 +179,8 @@ def test_beams_for_a_low_flight_see_the_wall_a_25_degree_tilt_meets_too_late(gro
     the street 21 m ahead and the aircraft meets a wall at 9.33 s; tilted to meet the ground
     50 m ahead (11.3 degrees) it is flying at 15 s (the whole mission reaches its goal at
     68.3 s)."""
-    s = Scenario(city="helsinki", controller_preset="robust_canyon")
-    for key, value in {
-        **HELSINKI_10M_RUN_14,
-        "controller.depression_ground_min_m": ground_m,
-    }.items():
-        s = override(s, key, value, "test")
-    flight = fly(s)
+    keys = {**HELSINKI_10M_RUN_14, "controller.depression_ground_min_m": ground_m}
+    flight = fly(_scenario(keys, "robust_canyon", city="helsinki"))
     assert flight.result.outcome.value == outcome
     if outcome == "collision":
         assert flight.result.metrics.time_s == pytest.approx(9.33)
