@@ -185,6 +185,9 @@ class GuidanceConfig:
     # with the wind (GPS velocity less the airspeed along the heading), as the turn will.
     commit_turn_room_m: float = 0.0
     commit_turn_room_wind: bool = False
+    # (s, 0 = off) The commitment turns the way whose arc passes farther from the walls the
+    # beams saw in the last this long (a difference under 1 m is a tie: the nearer rule).
+    commit_turn_room_choose_s: float = 0.0
     # A crosswind in the commitment (s, 0 = off): the upwind side's obstacle counts the
     # crosswind (GPS ground speed x sin of the shaped crab angle) times this farther, the drift
     # a turn downwind takes over that long; about 2 s is a 90 degree turn at the bank limit.
@@ -331,6 +334,8 @@ class GuidanceConfig:
             "commit_closing_mps",
             "commit_min_room_m",
             "commit_turn_room_m",
+            "commit_turn_room_choose_s",
+            "commit_hold_s",
             "commit_upwind_s",
             "return_delay_s",
             "d_safe_turn_radii",
@@ -367,12 +372,6 @@ class GuidanceConfig:
                  <= self.commit_bank_limit_deg <= 60.0),
             f"0 (off) or a bank in [bank_limit_deg = {self.bank_limit_deg:g}, 60] degrees",
         )  # fmt: skip
-        require(
-            "commit_hold_s",
-            self.commit_hold_s,
-            finite(self.commit_hold_s) and self.commit_hold_s >= 0.0,
-            "a time >= 0 s (0 = off)",
-        )
         for name in ("rate_horizon_m", "autopilot_roll_rate_radps"):
             v = getattr(self, name)
             require(name, v, isinstance(v, int | float) and v > 0.0, "a number > 0 (inf = off)")
@@ -407,8 +406,9 @@ class GuidanceConfig:
         require(
             "commit_turn_room_wind",
             self.commit_turn_room_wind,
-            self.commit_turn_room_wind is not True or self.commit_turn_room_m > 0.0,
-            "false unless commit_turn_room_m > 0 (it shapes that switch's path)",
+            self.commit_turn_room_wind is not True
+            or max(self.commit_turn_room_m, self.commit_turn_room_choose_s) > 0.0,
+            "false unless commit_turn_room_m or _choose_s > 0 (it shapes their path)",
         )
         for name, typ in (
             ("avoidance_pid", PIDConfig),

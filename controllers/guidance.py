@@ -23,7 +23,7 @@ from .health import BeamHealthMonitor, BeamStatus
 from .logic import LogicController, LogicMode, follow_agreeing_autopilot
 from .pid import PID
 from .street import StreetSafeDistance
-from .turn_room import TurnRoom
+from .turn_room import MEMORY_S, TurnRoom
 from .waypoint import HeadingAutopilot, WaypointList
 
 # Below this ground speed the course is undefined: track navigation falls back on the heading.
@@ -119,13 +119,15 @@ class GuidanceLaw:
             cfg.logic_policy, cfg.bank_limit_rad, cfg.commit_tie_m, cfg.commit_closing_mps,
             cfg.commit_room_tiebreak, cfg.commit_min_room_m, cfg.commit_bank_limit_rad,
             cfg.commit_full_bank, cfg.commit_hold_s, cfg.commit_turn_room_m,
+            cfg.commit_turn_room_choose_s > 0.0,
         )  # fmt: skip
         self.health = BeamHealthMonitor(cfg.health)
         self._turn_room = None
-        if cfg.commit_turn_room_m > 0.0:
+        if cfg.commit_turn_room_m > 0.0 or cfg.commit_turn_room_choose_s > 0.0:
             self._turn_room = TurnRoom(
-                cfg.airspeed_cmd_mps, cfg.commit_bank_limit_rad, cfg.commit_turn_room_wind
-            )
+                cfg.airspeed_cmd_mps, cfg.commit_bank_limit_rad, cfg.commit_turn_room_wind,
+                cfg.commit_turn_room_choose_s or MEMORY_S,
+            )  # fmt: skip
         self._street = None
         if cfg.d_safe_street_fraction > 0.0:
             self._street = StreetSafeDistance(

@@ -25,9 +25,11 @@ yes         yes         ``commit``          a variant (docs/variants.md): while 
 
 The commitment's side may also weigh what the beams ahead do not show (variants, off by
 default; docs/variants.md): the side walls' room beside the aircraft (`commit_min_room_m`,
-`commit_room_tiebreak`) and a crosswind's drift (`upwind_m`: the upwind side's obstacle
-counts that much farther). Once made, it may hold against one side alone asking the other way
-for `commit_hold_s` after it began, and bank to its limit at once (`commit_full_bank`).
+`commit_room_tiebreak`), the room of each way's turn past the walls the beams saw in the last
+seconds (`commit_turn_room_m` as a floor, `commit_turn_room_choose` the way with more) and a
+crosswind's drift (`upwind_m`: the upwind side's obstacle counts that much farther). Once
+made, it may hold against one side alone asking the other way for `commit_hold_s` after it
+began, and bank to its limit at once (`commit_full_bank`).
 
 The result is limited to the bank limit. The default policy (`sum`) is provisional until the
 success rates of both are measured by a sweep over many cities.
@@ -38,6 +40,9 @@ from __future__ import annotations
 import enum
 import math
 from collections.abc import Callable
+
+# Two turns' rooms (commit_turn_room_choose) closer than this (m) are a tie: the ranges decide.
+TURN_ROOM_TIE_M = 1.0
 
 
 class LogicMode(enum.IntEnum):
@@ -117,6 +122,7 @@ class LogicController:
         commit_full_bank: bool = False,
         commit_hold_s: float = 0.0,
         commit_turn_room_m: float = 0.0,
+        commit_turn_room_choose: bool = False,
     ) -> None:
         if policy not in ("sum", "nearest", "commit"):
             raise ValueError(f"logic_policy = {policy!r}: expected 'sum', 'nearest' or 'commit'")
@@ -127,6 +133,7 @@ class LogicController:
         self.commit_full_bank = commit_full_bank  # a commitment banks to its limit at once
         self.commit_hold_s = commit_hold_s  # a commitment outlasts a reversal this long (s)
         self.commit_turn_room_m = commit_turn_room_m  # a turn's clearance it needs (m, 0 = any)
+        self.commit_turn_room_choose = commit_turn_room_choose  # the way with more room
         self.reset()
 
     def reset(self) -> None:
@@ -208,12 +215,14 @@ class LogicController:
             if room_right_m < floor and room_left_m > room_right_m:
                 return -1.0
         need = self.commit_turn_room_m
-        if need > 0.0 and turn_room_m is not None:  # never into a turn with less, if the other
-            left_m, right_m = turn_room_m()  # has more (measured only here: it costs)
-            if left_m < need and right_m > left_m:
-                return 1.0
+        if (need > 0.0 or self.commit_turn_room_choose) and turn_room_m is not None:
+            left_m, right_m = turn_room_m()  # measured only here: it costs
+            if left_m < need and right_m > left_m:  # never into a turn with less than it needs,
+                return 1.0  # if the other has more
             if right_m < need and left_m > right_m:
                 return -1.0
+            if self.commit_turn_room_choose and abs(left_m - right_m) >= TURN_ROOM_TIE_M:
+                return 1.0 if right_m > left_m else -1.0  # (inf - inf is nan: a tie)
         if d_left_m < d_right_m - self.commit_tie_m:
             return 1.0  # the left obstacle is nearer: turn right
         if d_right_m < d_left_m - self.commit_tie_m:

@@ -5,11 +5,14 @@ When both beams find a wall ahead, the commitment picks a side from the two rang
 alone; what stands beside the aircraft the V does not see at that moment. But it saw it a
 few seconds before: a side wall 12 m off the track meets a beam 20 degrees off the nose
 about 33 m ahead, 3.3 s before the aircraft draws level at 10 m/s. So the law keeps each
-beam's obstacle hits of the last `MEMORY_S` on the ground (north, east), and at the moment
-of choice measures, for each side, how near those hits lie to the path that side's turn
-would fly: `LAG_S` straight while the roll builds, then an arc at the committed bank's
-radius through `SWEEP_DEG`. What the beams never saw (a side street's opening) counts as
-room, as it does for a pilot who has not looked.
+beam's obstacle hits of the last `MEMORY_S` (or `memory_s`) on the ground (north, east), and
+at the moment of choice measures, for each side, how near those hits lie to the path that
+side's turn would fly: `LAG_S` straight while the roll builds, then an arc at the committed
+bank's radius through `SWEEP_DEG`. What the beams never saw (a side street's opening) counts as
+room, as it does for a pilot who has not looked. The law uses the two clearances as a floor
+(never into a turn with less than `commit_turn_room_m`) or, with `commit_turn_room_choose_s`,
+to choose: the way with more room, from the hits of the last 3 s (docs/variants.md, "A side
+chosen by the room of its turn").
 
 In wind the path is not a circle on the ground: the air mass carries it, 16 m in the 3.2 s
 of a 150 degree turn at 40 degrees in 5 m/s, more than the arc's radius. With a wind estimate
@@ -43,8 +46,15 @@ PATH_STEP_S = 0.05
 class TurnRoom:
     """Recent obstacle hits on the ground, and the clearance (m) of each side's turn."""
 
-    def __init__(self, airspeed_mps: float, bank_rad: float, track_wind: bool = False) -> None:
+    def __init__(
+        self,
+        airspeed_mps: float,
+        bank_rad: float,
+        track_wind: bool = False,
+        memory_s: float = MEMORY_S,
+    ) -> None:
         self.airspeed_mps = airspeed_mps
+        self.memory_s = memory_s  # hits are kept this long (s)
         self.radius_m = airspeed_mps**2 / (_G_MPS2 * math.tan(bank_rad))  # the arc's radius
         self.track_wind = track_wind  # the path drifts with the estimated wind (above)
         self.reset()
@@ -64,7 +74,7 @@ class TurnRoom:
         velocity_ned_mps: np.ndarray | Sequence[float] | None = None,
     ) -> None:
         """Keep this tick's obstacle hits (x, y in the level frame: x along the heading, y
-        right; inf when none or the ground), and forget those older than MEMORY_S. With
+        right; inf when none or the ground), and forget those older than `memory_s`. With
         `track_wind`, the GPS velocity (NED, m/s; None: unknown) updates the wind estimate."""
         c, s = math.cos(heading_rad), math.sin(heading_rad)
         if self.track_wind and velocity_ned_mps is not None:
@@ -80,7 +90,7 @@ class TurnRoom:
         for x, y in hits_level_m:
             if x < math.inf and y < math.inf:
                 self._hits.append((time_s, north_m + x * c - y * s, east_m + x * s + y * c))
-        while self._hits and self._hits[0][0] < time_s - MEMORY_S:
+        while self._hits and self._hits[0][0] < time_s - self.memory_s:
             self._hits.popleft()
 
     def clearance_m(

@@ -340,6 +340,25 @@ def test_turn_room_remembers_the_law_s_own_obstacle_hits():
     assert law._turn_room.clearance_m(0.0, 0.0, 0.0) == (math.inf, math.inf)
 
 
+def test_turn_room_choose_remembers_only_its_own_seconds():
+    """commit_turn_room_choose_s = 3: the law keeps a turn room whose hits last 3 s (not the
+    floor's 5 s), and hands the logic the choice; off, no turn room is kept at all."""
+    cfg = dataclasses.replace(PAPER, logic_policy="commit", commit_turn_room_choose_s=3.0)
+    law = GuidanceLaw(cfg, FAR_WP)
+    assert law._turn_room.memory_s == 3.0 and law.logic.commit_turn_room_choose
+    run(law, math.nan, 20.0)
+    assert law._turn_room.clearance_m(0.0, 0.0, 0.0)[1] < 1.0
+    last_s = law._turn_room._hits[-1][0]
+    law._turn_room.remember(last_s + 2.9, (), 0.0, 0.0, 0.0)  # within 3 s: kept
+    assert law._turn_room.clearance_m(0.0, 0.0, 0.0)[1] < 1.0
+    law._turn_room.remember(last_s + 3.1, (), 0.0, 0.0, 0.0)  # past 3 s: forgotten
+    assert law._turn_room.clearance_m(0.0, 0.0, 0.0) == (math.inf, math.inf)
+    assert (
+        GuidanceLaw(dataclasses.replace(cfg, commit_turn_room_choose_s=0.0), FAR_WP)._turn_room
+        is None
+    )
+
+
 def test_turn_room_wind_estimates_the_wind_from_the_law_s_gps_velocity():
     """commit_turn_room_wind on: the law hands the turn room its GPS velocity, and the wind it
     estimates is that less the commanded airspeed along the heading; off, none is estimated."""

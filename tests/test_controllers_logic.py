@@ -294,3 +294,23 @@ def test_a_commitment_with_turn_room_never_turns_into_a_blocked_turn():
     off = LogicController("commit", LIM)
     assert off.command(*both, turn_room_m=room(10.0, 1.0))[1] is M.COMMIT_RIGHT
     assert len(calls) == 3  # off: never measured
+
+
+def test_a_commitment_that_chooses_by_turn_room_turns_the_roomier_way():
+    """commit_turn_room_choose: the left obstacle is nearer (turn right), but the left turn's path
+    passes 6 m from the walls seen and the right's 4 m, both above any floor: it turns left.
+    Rooms within 1 m of each other, or none seen either way, are a tie: the nearer decides."""
+    from sim3d.controllers.logic import LogicController
+
+    both = (0.2, -0.1, 20.0, 40.0, CLOSING, CLOSING, AP)
+    for (left_m, right_m), mode in (
+        ((6.0, 4.0), M.COMMIT_LEFT),
+        ((4.0, 6.0), M.COMMIT_RIGHT),
+        ((4.5, 4.0), M.COMMIT_RIGHT),  # a tie
+        ((math.inf, math.inf), M.COMMIT_RIGHT),  # nothing seen
+        ((math.inf, 30.0), M.COMMIT_LEFT),  # nothing seen on the left
+    ):
+        law = LogicController("commit", LIM, commit_turn_room_choose=True)
+        assert law.command(*both, turn_room_m=lambda lr=(left_m, right_m): lr)[1] is mode
+    off = LogicController("commit", LIM)
+    assert off.command(*both, turn_room_m=lambda: (6.0, 4.0))[1] is M.COMMIT_RIGHT
