@@ -116,3 +116,25 @@ def test_commit_room_truth_follows_each_turn_to_the_first_wall():
     assert tool.free_arc_deg(0.0, 0.0, 0.0, radius_m, True, tree, ahead_right) < 90
     # Heading east (90 deg), the same block lies ahead and to the left.
     assert tool.free_arc_deg(0.0, 0.0, math.pi / 2, radius_m, False, tree, ahead_right) < 90
+
+
+def test_commit_flip_reverses_only_the_choice_it_names():
+    """tools/commit_flip.py: within reversed_choice(1) the second commitment chosen turns the
+    other way and the others as the law chose (the list keeps the law's own); outside, the law
+    is itself again. closest_m reads the recorder's clearances in the window only."""
+    from types import SimpleNamespace
+
+    from sim3d.controllers.logic import LogicController
+
+    tool = _tool("commit_flip")
+    law = LogicController("commit", math.radians(40.0))
+    with tool.reversed_choice(1) as made:
+        sides = [law._choose(20.0, 40.0, 0.0) for _ in range(3)]  # the left nearer: right
+    assert sides == [1.0, -1.0, 1.0] and made == [1.0, 1.0, 1.0]
+    assert law._choose(20.0, 40.0, 0.0) == 1.0
+    recorder = SimpleNamespace(
+        states=[SimpleNamespace(time_s=t) for t in (0.0, 1.0, 2.0, 3.0)],
+        clearances_m=[0.5, math.nan, 4.0, 2.0],
+    )
+    assert tool.closest_m(recorder, 1.0, 2.5) == 4.0
+    assert tool.closest_m(recorder, 5.0, 9.0) == math.inf

@@ -43,6 +43,13 @@ def turn_radius_m(speed_mps: float, bank_deg: float) -> float:
     return speed_mps**2 / (GRAVITY_MPS2 * math.tan(math.radians(bank_deg)))
 
 
+def flown_again(row, sweep: dict):
+    """The scenario that flies sweep row `row` again, bit for bit (`sweep`: its sweep.json)."""
+    city_mission = sweep.get("draw", {}).get("source") == "city"
+    argv = fly_command(row, row.setting, sweep["fixed"], Path("unused.png"), None, city_mission)
+    return scenario_from_args(build_parser().parse_args(argv[: argv.index("--plot")]))
+
+
 def free_arc_deg(
     north_m: float, east_m: float, heading_rad: float, radius_m: float, right: bool, tree, polys
 ) -> int:
@@ -67,14 +74,11 @@ def main() -> int:
     p.add_argument("runs", nargs="*", type=int, help="only these runs (default: every failure)")
     args = p.parse_args()
     sweep = json.loads((args.sweep / "sweep.json").read_text())
-    city_mission = sweep.get("draw", {}).get("source") == "city"
     counts = {"commitments": 0, "other way whole": 0, "both blocked": 0}
     for row in read_results(args.sweep / "results.csv"):
         if row.reached or (args.runs and row.run not in args.runs):
             continue
-        argv = fly_command(row, row.setting, sweep["fixed"], Path("unused.png"), None, city_mission)
-        argv = argv[: argv.index("--plot")]
-        scenario = scenario_from_args(build_parser().parse_args(argv))
+        scenario = flown_again(row, sweep)
         recorder = MemoryRecorder()
         flight = fly(scenario, recorder=recorder)
         modes = [o.mode.name for o in recorder.outputs]
