@@ -184,3 +184,22 @@ def test_beams_for_a_low_flight_see_the_wall_a_25_degree_tilt_meets_too_late(gro
     assert flight.result.outcome.value == outcome
     if outcome == "collision":
         assert flight.result.metrics.time_s == pytest.approx(9.33)
+
+
+# grid_a, `sim3d fly`'s own mission (two waypoints, ~1.3 km) for the city of run 59 of
+# docs/data/where_users_fly/hit45_s2_default_mission (held out): a failure of the default.
+DEFAULT_MISSION_RUN_59 = {"seed": 3256326646, "mission.time_limit_s": 22.0}
+
+
+@pytest.mark.parametrize(("choose_s", "outcome"), [(0.0, "collision"), (3.0, "timeout")])
+def test_a_side_chosen_by_its_turn_s_room_turns_the_way_a_wall_does_not_close(choose_s, outcome):
+    """The default, `robust_canyon`: its second commitment (13.2 s) finds the right obstacle
+    the nearer (46.3 m against 49.9), turns left, and meets a building at 19.54 s; with
+    commit_turn_room_choose_s = 3 the left turn's path passes 7.6 m from a wall the beams saw in
+    the last 3 s and the right's 13.5 m, so it turns right and is flying at 22 s (the mission
+    reaches its goal)."""
+    keys = {**DEFAULT_MISSION_RUN_59, "controller.commit_turn_room_choose_s": choose_s}
+    flight = fly(_scenario(keys, preset="robust_canyon"))
+    assert flight.result.outcome.value == outcome
+    if outcome == "collision":
+        assert flight.result.metrics.time_s == pytest.approx(19.54)

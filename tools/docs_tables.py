@@ -935,6 +935,27 @@ def wide_v_default() -> str:
     )
 
 
+# A side chosen by the room of its turn: commit_turn_room_choose_s = 3 on robust_canyon, on its
+# own missions: held out (root seed 2) in the eight distributions, root seed 1 where its
+# failures were not studied (the long mission, irregular, calm grid_a), and grid_b's two.
+CHOOSE_COMPARE = (
+    *((f"{label}; root seed 2", WHERE / f"hit45_s2_{name}", "*", WHERE / f"choose3_s2_{name}",
+       "*") for label, name in DISTRIBUTIONS),
+    *((f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"choose3_s1_{name}",
+       "*") for label, name in DISTRIBUTIONS if name in ("calm", "default_mission", "irregular")),
+    *((label, WHERE / f"hit45_{base}", "*", WHERE / f"choose3_{base}", "*")
+      for label, base in UNSEEN if "grid_b" in base),
+)  # fmt: skip
+
+
+def turn_room_choice() -> str:
+    """`commit_turn_room_choose_s = 3` on `robust_canyon`, on its own missions."""
+    return _paired_table(
+        CHOOSE_COMPARE, "`robust_canyon`", "+ side by its turn's room", pooled="it",
+        where="the root seed named",
+    )  # fmt: skip
+
+
 # Beams for a low flight: robust_canyon without and with depression_ground_min_m = 50, below
 # the 23 m where it acts (helsinki at 10 m against the default's own rows there; helsinki and
 # grid_a at 20 m, both in one sweep) and at the cities' own 25-30 m, where it does not (their
