@@ -119,6 +119,14 @@ never tuned on (+18 / -26 of 400, not resolved). Flown lower than 23 m its beams
 steeper than meets the ground 50 m ahead (docs/variants.md, "Beams for a low flight"; helsinki
 at 10 m 68.5 -> 86.0 %). The default of `sim3d fly`."""
 
+ROBUST_ROOM = replace(ROBUST_CANYON, commit_turn_room_choose_s=3.0)
+"""`robust_canyon` whose commitment turns the way with more room (docs/variants.md, "A side
+chosen by the room of its turn"): when both beams close, the side is the one whose committed-
+bank path (0.5 s straight, then 150 degrees at 12.2 m) passes farther from the walls the beams
+saw in the last 3 s, the nearer obstacle deciding only a tie (within 1 m, or nothing seen).
+Measured on `robust_canyon`'s own missions; not yet the default (docs/variants.md says what
+is still to be flown)."""
+
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,
     "jsbsim_tuned": JSBSIM_TUNED,
@@ -131,6 +139,7 @@ PRESETS: dict[str, GuidanceConfig] = {
     "robust_roof": ROBUST_ROOF,
     "robust_swing": ROBUST_SWING,
     "robust_canyon": ROBUST_CANYON,
+    "robust_room": ROBUST_ROOM,
 }
 
 

@@ -114,6 +114,23 @@ def test_robust_canyon_is_the_law_its_rows_flew_and_the_default():
     assert DEFAULT_CONTROLLER_PRESET == "robust_canyon"
 
 
+def test_robust_room_is_the_default_with_its_side_chosen_by_the_turn_room():
+    """robust_room is robust_canyon and the one key its rows (docs/data/where_users_fly/
+    choose3_*) flew on top of it, read from their own sweep.json."""
+    import json
+    from dataclasses import asdict
+    from pathlib import Path
+
+    rows = Path(__file__).parents[1] / "docs/data/where_users_fly/choose3_s2_calm"
+    fixed = dict(json.loads((rows / "sweep.json").read_text())["fixed"])
+    assert fixed == {
+        "controller_preset": "robust_canyon",
+        "controller.commit_turn_room_choose_s": 3,
+    }
+    room, canyon = asdict(PRESETS["robust_room"]), asdict(PRESETS["robust_canyon"])
+    assert {k: room[k] for k in room if room[k] != canyon[k]} == {"commit_turn_room_choose_s": 3.0}
+
+
 def test_shipped_files_name_themselves_and_differ_from_their_base():
     for name in file_preset_names():
         config = resolve_controller_preset(name)
