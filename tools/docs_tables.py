@@ -943,15 +943,15 @@ CHOOSE_COMPARE = (
        "*") for label, name in DISTRIBUTIONS),
     *((f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"choose3_s1_{name}",
        "*") for label, name in DISTRIBUTIONS if name in ("calm", "default_mission", "irregular")),
-    *((label, WHERE / f"hit45_{base}", "*", WHERE / f"choose3_{base}", "*")
-      for label, base in UNSEEN if "grid_b" in base),
+    ("grid_a, 600 m, 5 m/s wind, light turbulence, the path drifted with the wind; root seed 2",
+     WHERE / "hit45_s2_wind_5", "*", WHERE / "choose3w_s2_wind_5", "*"),
 )  # fmt: skip
 
 
 def turn_room_choice() -> str:
     """`commit_turn_room_choose_s = 3` on `robust_canyon`, on its own missions."""
     return _paired_table(
-        CHOOSE_COMPARE, "`robust_canyon`", "+ side by its turn's room", pooled="it",
+        CHOOSE_COMPARE, "`robust_canyon`", "+ side by its turn's room", pooled="",
         where="the root seed named",
     )  # fmt: skip
 
@@ -1508,6 +1508,7 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "canyon_unseen"): canyon_unseen,
     ("docs/variants.md", "wide_v_default"): wide_v_default,
     ("docs/variants.md", "ground_low"): ground_low,
+    ("docs/variants.md", "turn_room_choice"): turn_room_choice,
     ("docs/variants.md", "tilt_pilot"): tilt_pilot,
     ("docs/variants.md", "default_altitudes"): default_altitudes,
     ("docs/variants.md", "closing_only"): closing_only,
