@@ -943,6 +943,8 @@ CHOOSE_COMPARE = (
        "*") for label, name in DISTRIBUTIONS),
     *((f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"choose3_s1_{name}",
        "*") for label, name in DISTRIBUTIONS if name in ("calm", "default_mission", "irregular")),
+    *((label, WHERE / f"hit45_{base}", "*", WHERE / f"choose3_{base}", "*")
+      for label, base in UNSEEN if "grid_b" in base),
     ("grid_a, 600 m, 5 m/s wind, light turbulence, the path drifted with the wind; root seed 2",
      WHERE / "hit45_s2_wind_5", "*", WHERE / "choose3w_s2_wind_5", "*"),
 )  # fmt: skip
