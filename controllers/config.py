@@ -185,8 +185,8 @@ class GuidanceConfig:
     # with the wind (GPS velocity less the airspeed along the heading), as the turn will.
     commit_turn_room_m: float = 0.0
     commit_turn_room_wind: bool = False
-    # (s, 0 = off) The commitment turns the way whose arc passes farther from the walls the
-    # beams saw in the last this long (a difference under 1 m is a tie: the nearer rule).
+    # (s, 0 = off) The commitment turns the way whose arc passes farther from the walls seen in
+    # the last this long (the floor's memory too); rooms within 1 m are a tie (the nearer rule).
     commit_turn_room_choose_s: float = 0.0
     # A crosswind in the commitment (s, 0 = off): the upwind side's obstacle counts the
     # crosswind (GPS ground speed x sin of the shaped crab angle) times this farther, the drift

@@ -66,9 +66,11 @@ def closest_m(recorder: MemoryRecorder, t0_s: float, t1_s: float) -> float:
 
 def room_sides(recorder: MemoryRecorder, starts: list[int], memory_s: float) -> list[float]:
     """The side (+1 right, -1 left, 0 a tie) the turn room would choose at each start tick,
-    fed the beams' obstacle hits of the flight as flown."""
+    fed the beams' obstacle hits of the flight as flown (and its wind, if the law drifts it)."""
     cfg = recorder.config.controller
-    room = TurnRoom(cfg.airspeed_cmd_mps, math.radians(cfg.bank_limit_deg), memory_s=memory_s)
+    room = TurnRoom(
+        cfg.airspeed_cmd_mps, cfg.commit_bank_limit_rad, cfg.commit_turn_room_wind, memory_s
+    )
     sides, wanted = [], set(starts)
     for i, (s, o) in enumerate(zip(recorder.states, recorder.outputs, strict=True)):
         hits = tuple(
@@ -76,10 +78,10 @@ def room_sides(recorder: MemoryRecorder, starts: list[int], memory_s: float) -> 
             for b in (o.left, o.right)
         )
         north, east = float(s.pos_ned_m[0]), float(s.pos_ned_m[1])
-        room.remember(s.time_s, hits, north, east, s.yaw_rad)
+        room.remember(s.time_s, hits, north, east, s.yaw_rad, s.vel_ned_mps)
         if i in wanted:
             course = math.atan2(float(s.vel_ned_mps[1]), float(s.vel_ned_mps[0]))
-            left_m, right_m = room.clearance_m(north, east, course)
+            left_m, right_m = room.clearance_m(north, east, course, s.yaw_rad)
             tie = not abs(left_m - right_m) >= TURN_ROOM_TIE_M
             sides.append(0.0 if tie else (1.0 if right_m > left_m else -1.0))
     return sides
