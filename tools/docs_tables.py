@@ -945,8 +945,9 @@ CHOOSE_COMPARE = (
        "*") for label, name in DISTRIBUTIONS if name in ("calm", "default_mission", "irregular")),
     *((label, WHERE / f"hit45_{base}", "*", WHERE / f"choose3_{base}", "*")
       for label, base in UNSEEN if "grid_b" in base),
-    ("grid_a, 600 m, 5 m/s wind, light turbulence, the path drifted with the wind; root seed 2",
-     WHERE / "hit45_s2_wind_5", "*", WHERE / "choose3w_s2_wind_5", "*"),
+    *((f"{label}, the path drifted with the wind; root seed 2", WHERE / f"hit45_s2_{name}", "*",
+       WHERE / f"choose3w_s2_{name}", "*") for label, name in DISTRIBUTIONS
+      if name in ("calm", "default_mission", "wind_5", "wind_7")),
 )  # fmt: skip
 
 
