@@ -148,7 +148,7 @@ class GuidanceConfig:
     attitude_rate_term: bool = True  # rate of D_ned includes the change of the beam's tilt
     ground_margin_m: float = 2.0  # a hit deeper than height_agl - margin is the ground
     logic_policy: LogicPolicy = "sum"  # provisional until measured by sweep (NOTES.md)
-    # --- Variants beyond the paper (docs/variants.md); the defaults are the paper's law. ---
+    # --- Variants beyond the paper (docs/variants.md, docs/where_users_fly.md); defaults: the paper
     # Keep the rate of approach only for obstacles nearer than this (m); inf = at any range,
     # as NOTES.md reads eq. 5. A wall far ahead then no longer wakes both PIDs at once.
     rate_horizon_m: float = math.inf
@@ -167,11 +167,11 @@ class GuidanceConfig:
     # A committed turn banks to its limit at once while both sides act (False: the larger PID
     # output, which reaches the limit only 17.5 m inside D_safe at kp 0.04): a wall ahead is
     # then turned from with the whole room the beams found, not the room left once the error
-    # has grown (docs/variants.md, "A commitment at full bank, a commitment that holds").
+    # has grown (docs/where_users_fly.md, "A commitment at full bank, a commitment that holds").
     commit_full_bank: bool = False
     # A commitment holds this long (s, 0 = off) against one side alone asking the other way:
     # in a gap narrower than two turn radii a turn reversed after a fraction of a second has
-    # spent the room both ways (docs/variants.md, the same section).
+    # spent the room both ways (docs/where_users_fly.md, the same section).
     commit_hold_s: float = 0.0
     # The side walls' distances (controllers/street.py's traces, needs d_safe_street_fraction)
     # in the commitment: commit_room_tiebreak breaks a tie toward the side with more room
@@ -216,8 +216,8 @@ class GuidanceConfig:
     pan_deadband_deg: float = 5.0
     # The crab's low-pass time constant once a wind's crab is established (s): blended from
     # the 1 s that keeps calm air's sideslip off the beams (below the deadband) to this (above
-    # twice it): in a wind a turn swings the crab by tens of degrees in a couple of seconds.
-    # 1.0 = the same low-pass everywhere (docs/variants.md: no better at 0.25).
+    # twice it): in a wind a turn swings the crab tens of degrees in a couple of seconds. 1.0 =
+    # one low-pass (no better at 0.25: docs/where_users_fly.md, "A wind's crab followed faster").
     crab_tau_wind_s: float = 1.0
     # Look into the turn: the pan mount leads the V by the turn this many seconds ahead, the
     # coordinated turn rate g tan(roll) / V (V = airspeed_cmd_mps) times this, toward the

@@ -160,7 +160,8 @@ class GuidanceLaw:
         """This tick's crab angle (course less heading), low-passed (`_CRAB_TAU_S`) and faded in
         above the deadband: what track sensing pans to (and shaped track navigation steers by),
         so the beams follow a wind's steady crab but not the few degrees of sideslip that come
-        and go in every calm-air turn (which, followed, cost missions: docs/variants.md)."""
+        and go in every calm-air turn (which, followed, cost missions: docs/where_users_fly.md,
+        "The pan in calm air.")."""
         crab = crab_rad if self._crab_rad is None else self._crab_rad
         dead = math.radians(self.config.pan_deadband_deg)
         tau_s = _CRAB_TAU_S

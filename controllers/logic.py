@@ -24,7 +24,7 @@ yes         yes         ``commit``          a variant (docs/variants.md): while 
 ==========  ==========  ==================  ==========================================
 
 The commitment's side may also weigh what the beams ahead do not show (variants, off by
-default; docs/variants.md): the side walls' room beside the aircraft (`commit_min_room_m`,
+default; docs/where_users_fly.md): the side walls' room beside the aircraft (`commit_min_room_m`,
 `commit_room_tiebreak`), the room of each way's turn past the walls the beams saw in the last
 seconds (`commit_turn_room_m` as a floor, `commit_turn_room_choose` the way with more) and a
 crosswind's drift (`upwind_m`: the upwind side's obstacle counts that much farther). Once

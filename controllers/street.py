@@ -1,12 +1,14 @@
-"""D_safe that follows the street (a variant, docs/variants.md "A D_safe that follows the street").
+"""D_safe that follows the street (a variant, docs/where_users_fly.md "A D_safe that follows the
+street").
 
 The paper's D_safe is one distance for every street. Flying down the centre of a street of
 width W, each beam (alpha / 2 off the nose) meets its side wall at the horizontal range
 W / (2 sin(alpha / 2)): 58 m in grid_a's 40 m streets, 39 m in a 27 m street. A D_safe near
 or above that range keeps a wall inside it nearly all the time, and the aircraft avoids,
 weaves and wanders instead of flying the street; one well below it in every street reacts too
-late in the wide ones (both measured, docs/variants.md). The paper's 50 m is 0.86 of grid_a's
-side-wall range: this keeps D_safe at that fraction of the street the aircraft flies in.
+late in the wide ones (both measured, docs/where_users_fly.md, "A D_safe that follows the street").
+The paper's 50 m is 0.86 of grid_a's side-wall range: this keeps D_safe at that fraction of the
+street the aircraft flies in.
 
 The street's width comes from the walls themselves. Each beam's recent hit points, placed on
 the ground (north, east) from the aircraft's position and heading, trace the surface the beam

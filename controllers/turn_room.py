@@ -1,5 +1,5 @@
 """The room a turn would fly through, from the walls the beams have already seen (a variant,
-docs/variants.md "A commitment that looks at the turn it makes").
+docs/where_users_fly.md "A commitment that looks at the turn it makes").
 
 When both beams find a wall ahead, the commitment picks a side from the two ranges ahead
 alone; what stands beside the aircraft the V does not see at that moment. But it saw it a
@@ -11,7 +11,7 @@ side's turn would fly: `LAG_S` straight while the roll builds, then an arc at th
 bank's radius through `SWEEP_DEG`. What the beams never saw (a side street's opening) counts as
 room, as it does for a pilot who has not looked. The law uses the two clearances as a floor
 (never into a turn with less than `commit_turn_room_m`) or, with `commit_turn_room_choose_s`,
-to choose: the way with more room, from the hits of the last 3 s (docs/variants.md, "A side
+to choose: the way with more room, from the hits of the last 3 s (docs/where_users_fly.md, "A side
 chosen by the room of its turn").
 
 In wind the path is not a circle on the ground: the air mass carries it, 16 m in the 3.2 s

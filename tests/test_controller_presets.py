@@ -28,7 +28,7 @@ def test_builtin_and_shipped_names_resolve():
 
 
 def test_robust_lead_is_robust_track_with_the_measured_turn_lead():
-    """docs/variants.md measured `robust_lead` as robust_track + pan_turn_lead_s = 0.3 (the
+    """docs/where_users_fly.md measured `robust_lead` as robust_track + pan_turn_lead_s = 0.3 (the
     rows were flown that way): the preset must be exactly that."""
     from dataclasses import asdict
 
@@ -38,8 +38,8 @@ def test_robust_lead_is_robust_track_with_the_measured_turn_lead():
 
 
 def test_robust_street_is_robust_lead_with_the_measured_street_d_safe():
-    """docs/variants.md measured `robust_street` as robust_lead + d_safe_street_fraction = 0.86
-    (the rows were flown that way): the preset must be exactly that."""
+    """docs/where_users_fly.md measured `robust_street` as robust_lead + d_safe_street_fraction =
+    0.86 (the rows were flown that way): the preset must be exactly that."""
     from dataclasses import asdict
 
     street, lead = asdict(PRESETS["robust_street"]), asdict(PRESETS["robust_lead"])
@@ -48,8 +48,8 @@ def test_robust_street_is_robust_lead_with_the_measured_street_d_safe():
 
 
 def test_robust_waypoint_is_robust_street_with_the_measured_waypoint_margin():
-    """docs/variants.md measured `robust_waypoint` as robust_street + d_safe_waypoint_margin_m =
-    15 (flown that way): the preset must be exactly that."""
+    """docs/where_users_fly.md measured `robust_waypoint` as robust_street +
+    d_safe_waypoint_margin_m = 15 (flown that way): the preset must be exactly that."""
     from dataclasses import asdict
 
     wp, street = asdict(PRESETS["robust_waypoint"]), asdict(PRESETS["robust_street"])
@@ -58,7 +58,7 @@ def test_robust_waypoint_is_robust_street_with_the_measured_waypoint_margin():
 
 
 def test_robust_roof_is_robust_waypoint_with_the_measured_roof_margin():
-    """docs/variants.md measured `robust_roof` as robust_waypoint + roof_margin_m = 5 (flown
+    """docs/where_users_fly.md measured `robust_roof` as robust_waypoint + roof_margin_m = 5 (flown
     that way): the preset must be exactly that."""
     from dataclasses import asdict
 
@@ -68,7 +68,7 @@ def test_robust_roof_is_robust_waypoint_with_the_measured_roof_margin():
 
 
 def test_robust_swing_is_robust_roof_with_the_measured_swing():
-    """docs/variants.md measured `robust_swing` as `--controller_preset robust_roof
+    """docs/where_users_fly.md measured `robust_swing` as `--controller_preset robust_roof
     --controller.roof_min_swing_m 2` (the rows were flown that way): the preset must be exactly
     that."""
     from dataclasses import asdict

@@ -1,5 +1,5 @@
 """The law's variants in closed-loop flight, on the missions whose failures they were built for
-(JSBSim, the full pipeline; docs/variants.md)."""
+(JSBSim, the full pipeline; docs/variants.md, docs/where_users_fly.md)."""
 
 from __future__ import annotations
 
@@ -161,7 +161,7 @@ def test_a_roof_at_its_hit_lets_a_bank_away_from_it_ease_in_a_narrow_street(at_h
 
 
 # helsinki at 10 m, run 14 of docs/data/where_users_fly/hit45_unseen_helsinki_10m: the case
-# traced in docs/variants.md ("In families it was never tuned or measured on").
+# traced in docs/where_users_fly.md, "In families it was never tuned or measured on".
 HELSINKI_10M_RUN_14 = {
     "seed": 944647869,
     "mission.start_north_m": 910.9772016038747,

@@ -1,5 +1,5 @@
 """Which commitments decided the flight? Each commitment of a sweep's flights flown again with
-its side reversed, one at a time (docs/variants.md, "A side chosen by the room of its turn").
+its side reversed, one at a time (docs/where_users_fly.md, "A side chosen by the room of its turn").
 
     python tools/commit_flip.py docs/data/where_users_fly/hit45_s2_calm --successes 40
 

@@ -1,6 +1,6 @@
 """Did the other way have room? For each failure of a sweep that ends in a committed turn, the
 turn each way from the moment that commitment began, against the city's real footprints
-(docs/variants.md, "What is left").
+(docs/where_users_fly.md, "What is left").
 
     python tools/commit_room_truth.py docs/data/where_users_fly/hit45_s2_calm [RUN ...]
 

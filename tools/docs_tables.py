@@ -397,9 +397,10 @@ def headline() -> str:
     )
     return (
         f"The default law, `{DEFAULT_PRESET}`, in cities it was never tuned on (10 m/s, 30 m\n"
-        'up; [docs/variants.md](docs/variants.md), "Where users fly"). Root seed 1 is the\n'
-        "sample its variants were judged on; root seed 2's cities and missions were held out\n"
-        '([docs/variants.md](docs/variants.md), "The missions the law was chosen on"):\n\n'
+        "up; [docs/where_users_fly.md](docs/where_users_fly.md)). Root seed 1 is the sample its\n"
+        "variants were judged on; root seed 2's cities and missions were held out\n"
+        "([docs/where_users_fly.md](docs/where_users_fly.md),\n"
+        '"The missions the law was chosen on"):\n\n'
         "| distribution | root seed 1 [95 % CI] | held out: root seed 2 |\n| --- | --- | --- |\n"
         f"{table}\n\n"
         f"The paper's law as published reaches {_rate(paper)} of the calm grid_a missions\n"
@@ -486,6 +487,8 @@ def _rate(rows) -> str:
     """Success of sweep rows, with its 95 % interval and N."""
     return f"{_rate_ci([r.reached for r in rows])} of {len(rows)}"
 
+
+# --- docs/where_users_fly.md ----------------------------------------------------------------
 
 WHERE_SWEEPS = ("default_mission", "wind_5_light", "wind_7")
 UNSEEN_SWEEPS = ("unseen_helsinki", "unseen_helsinki_10m", "unseen_grid_b")
@@ -1499,23 +1502,23 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/variants.md", "study"): variants,
     ("docs/variants.md", "gallery"): gallery,
     ("docs/variants.md", "tuning_map"): tuning_map,
-    ("docs/variants.md", "where_users_fly"): where_users_fly,
-    ("docs/variants.md", "unseen_families"): unseen_families,
-    ("docs/variants.md", "track_navigation"): track_navigation,
-    ("docs/variants.md", "wide_v"): wide_v,
-    ("docs/variants.md", "track_sensing"): track_sensing,
-    ("docs/variants.md", "robust_track"): robust_track,
-    ("docs/variants.md", "families"): families,
-    ("docs/variants.md", "targets"): targets,
-    ("docs/variants.md", "targets_default"): targets_default,
-    ("docs/variants.md", "canyon_unseen"): canyon_unseen,
-    ("docs/variants.md", "wide_v_default"): wide_v_default,
-    ("docs/variants.md", "ground_low"): ground_low,
-    ("docs/variants.md", "turn_room_choice"): turn_room_choice,
-    ("docs/variants.md", "tilt_pilot"): tilt_pilot,
-    ("docs/variants.md", "default_altitudes"): default_altitudes,
-    ("docs/variants.md", "closing_only"): closing_only,
-    ("docs/variants.md", "shaped_navigation"): shaped_navigation,
+    ("docs/where_users_fly.md", "where_users_fly"): where_users_fly,
+    ("docs/where_users_fly.md", "unseen_families"): unseen_families,
+    ("docs/where_users_fly.md", "track_navigation"): track_navigation,
+    ("docs/where_users_fly.md", "wide_v"): wide_v,
+    ("docs/where_users_fly.md", "track_sensing"): track_sensing,
+    ("docs/where_users_fly.md", "robust_track"): robust_track,
+    ("docs/where_users_fly.md", "families"): families,
+    ("docs/where_users_fly.md", "targets"): targets,
+    ("docs/where_users_fly.md", "targets_default"): targets_default,
+    ("docs/where_users_fly.md", "canyon_unseen"): canyon_unseen,
+    ("docs/where_users_fly.md", "wide_v_default"): wide_v_default,
+    ("docs/where_users_fly.md", "ground_low"): ground_low,
+    ("docs/where_users_fly.md", "turn_room_choice"): turn_room_choice,
+    ("docs/where_users_fly.md", "tilt_pilot"): tilt_pilot,
+    ("docs/where_users_fly.md", "default_altitudes"): default_altitudes,
+    ("docs/where_users_fly.md", "closing_only"): closing_only,
+    ("docs/where_users_fly.md", "shaped_navigation"): shaped_navigation,
     ("docs/sweeps.md", "paper_law"): paper_law,
     ("docs/sweeps.md", "ablations"): ablations,
     ("docs/sweeps.md", "alpha"): alpha,
@@ -1527,36 +1530,36 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/rangefinder.md", "ray_count"): ray_count,
     ("docs/rangefinder.md", "ray_count_track"): ray_count_track,
     ("docs/rangefinder.md", "ray_count_waypoint"): ray_count_waypoint,
-    ("docs/variants.md", "commit_closing"): commit_closing,
-    ("docs/variants.md", "turn_lead"): turn_lead,
-    ("docs/variants.md", "turn_lead_everywhere"): turn_lead_everywhere,
-    ("docs/variants.md", "street_pilots"): street_pilots,
-    ("docs/variants.md", "street_everywhere"): street_everywhere,
-    ("docs/variants.md", "street_min_side"): street_min_side,
-    ("docs/variants.md", "waypoint_d_safe"): waypoint_d_safe,
-    ("docs/variants.md", "roof"): roof,
-    ("docs/variants.md", "roof_swing"): roof_swing,
-    ("docs/variants.md", "commit_room"): commit_room,
-    ("docs/variants.md", "commit_upwind"): commit_upwind,
-    ("docs/variants.md", "crab_wrap"): crab_wrap,
-    ("docs/variants.md", "crab_tau"): crab_tau,
-    ("docs/variants.md", "crab_start"): crab_start,
-    ("docs/variants.md", "on_course"): on_course,
-    ("docs/variants.md", "roof_swing_held_out"): roof_swing_held_out,
-    ("docs/variants.md", "roof_swing_seed1"): roof_swing_seed1,
-    ("docs/variants.md", "roof_swing_unseen"): roof_swing_unseen,
-    ("docs/variants.md", "roof_hit"): roof_hit,
-    ("docs/variants.md", "roof_hit45"): roof_hit45,
-    ("docs/variants.md", "roof_hit45_default"): roof_hit45_default,
-    ("docs/variants.md", "roof_hit45_held_out_default"): roof_hit45_held_out_default,
-    ("docs/variants.md", "roof_hit45_held_out"): roof_hit45_held_out,
-    ("docs/variants.md", "chosen_on"): chosen_on,
-    ("docs/variants.md", "commit_hold"): commit_hold,
-    ("docs/variants.md", "commit_full_bank"): commit_full_bank,
-    ("docs/variants.md", "commit_turn_room"): commit_turn_room,
-    ("docs/variants.md", "commit_turn_room_wind"): commit_turn_room_wind,
-    ("docs/variants.md", "reroll"): reroll,
-    ("docs/variants.md", "commit_bank"): commit_bank,
+    ("docs/where_users_fly.md", "commit_closing"): commit_closing,
+    ("docs/where_users_fly.md", "turn_lead"): turn_lead,
+    ("docs/where_users_fly.md", "turn_lead_everywhere"): turn_lead_everywhere,
+    ("docs/where_users_fly.md", "street_pilots"): street_pilots,
+    ("docs/where_users_fly.md", "street_everywhere"): street_everywhere,
+    ("docs/where_users_fly.md", "street_min_side"): street_min_side,
+    ("docs/where_users_fly.md", "waypoint_d_safe"): waypoint_d_safe,
+    ("docs/where_users_fly.md", "roof"): roof,
+    ("docs/where_users_fly.md", "roof_swing"): roof_swing,
+    ("docs/where_users_fly.md", "commit_room"): commit_room,
+    ("docs/where_users_fly.md", "commit_upwind"): commit_upwind,
+    ("docs/where_users_fly.md", "crab_wrap"): crab_wrap,
+    ("docs/where_users_fly.md", "crab_tau"): crab_tau,
+    ("docs/where_users_fly.md", "crab_start"): crab_start,
+    ("docs/where_users_fly.md", "on_course"): on_course,
+    ("docs/where_users_fly.md", "roof_swing_held_out"): roof_swing_held_out,
+    ("docs/where_users_fly.md", "roof_swing_seed1"): roof_swing_seed1,
+    ("docs/where_users_fly.md", "roof_swing_unseen"): roof_swing_unseen,
+    ("docs/where_users_fly.md", "roof_hit"): roof_hit,
+    ("docs/where_users_fly.md", "roof_hit45"): roof_hit45,
+    ("docs/where_users_fly.md", "roof_hit45_default"): roof_hit45_default,
+    ("docs/where_users_fly.md", "roof_hit45_held_out_default"): roof_hit45_held_out_default,
+    ("docs/where_users_fly.md", "roof_hit45_held_out"): roof_hit45_held_out,
+    ("docs/where_users_fly.md", "chosen_on"): chosen_on,
+    ("docs/where_users_fly.md", "commit_hold"): commit_hold,
+    ("docs/where_users_fly.md", "commit_full_bank"): commit_full_bank,
+    ("docs/where_users_fly.md", "commit_turn_room"): commit_turn_room,
+    ("docs/where_users_fly.md", "commit_turn_room_wind"): commit_turn_room_wind,
+    ("docs/where_users_fly.md", "reroll"): reroll,
+    ("docs/where_users_fly.md", "commit_bank"): commit_bank,
 }
 
 

@@ -114,7 +114,7 @@ def beams_for_altitude(controller: GuidanceConfig, altitude_m: float) -> Guidanc
     """`controller` with its beams tilted no steeper than meets level ground
     `depression_ground_min_m` ahead at `altitude_m` (0: off). 25 degrees down meets the ground
     21 m ahead at 10 m, inside D_safe, and a ground return is no obstacle: a wall is seen only
-    nearer than that (docs/variants.md, "Beams for a low flight")."""
+    nearer than that (docs/where_users_fly.md, "Beams for a low flight")."""
     ground_m = controller.depression_ground_min_m
     if ground_m <= 0.0:
         return controller

@@ -63,20 +63,20 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     # The robust_3d preset's own additions, one at a time back to robust's values
     "no_depression": (("controller.depression_deg", 0.0),),
     "bank_30": (("controller.bank_limit_deg", 30.0),),
-    # robust_track's two, one at a time back to robust_3d's (docs/variants.md, "Where users fly")
+    # robust_track's two, one at a time back to robust_3d's (docs/where_users_fly.md)
     "no_track_sensing": (("controller.track_sensing", False),),
     "no_track_navigation": (("controller.track_navigation", False),),
-    # robust_lead's one, back to robust_track's (docs/variants.md, "Look into the turn")
+    # robust_lead's one, back to robust_track's (docs/where_users_fly.md, "Look into the turn")
     "no_turn_lead": (("controller.pan_turn_lead_s", 0.0),),
-    # robust_street's one, back to robust_lead's (docs/variants.md, "A D_safe that follows ...")
+    # robust_street's one, back to robust_lead's (docs/where_users_fly.md, "A D_safe that ...")
     "no_street_d_safe": (("controller.d_safe_street_fraction", 0.0),),
-    # robust_waypoint's one, back to robust_street's (docs/variants.md, "A D_safe that knows ...")
+    # robust_waypoint's one, back to robust_street's (docs/where_users_fly.md, "A D_safe that ...")
     "no_waypoint_d_safe": (("controller.d_safe_waypoint_margin_m", 0.0),),
-    # robust_roof's one, back to robust_waypoint's (docs/variants.md, "A roof where the ...")
+    # robust_roof's one, back to robust_waypoint's (docs/where_users_fly.md, "A roof where the ...")
     "no_roof": (("controller.roof_margin_m", 0.0),),
-    # robust_swing's one, back to robust_roof's (docs/variants.md, "A roof the bank moves")
+    # robust_swing's one, back to robust_roof's (docs/where_users_fly.md, "A roof the bank moves")
     "no_swing": (("controller.roof_min_swing_m", 0.0),),
-    # robust_canyon's one, back to robust_swing's (docs/variants.md, "Only where a full-bank ...")
+    # robust_canyon's one, back to robust_swing's (docs/where_users_fly.md, "Only where a ...")
     "no_canyon": (("controller.roof_not_nearer_than_hit", False),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
