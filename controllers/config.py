@@ -182,7 +182,9 @@ class GuidanceConfig:
     # The commitment never turns a way whose path (a committed-bank arc, controllers/
     # turn_room.py) passes nearer than this (m, 0 = off) to a wall the beams saw in the last
     # few seconds, while the other way's passes farther; commit_turn_room_wind: that path drifts
-    # with the wind (GPS velocity less the airspeed along the heading), as the turn will.
+    # with the wind (GPS velocity less the airspeed along the heading), as the turn will (it
+    # shapes the path of this and of commit_turn_room_choose_s; with neither on, it does nothing,
+    # so `--ablate no_room_choice` may leave it on).
     commit_turn_room_m: float = 0.0
     commit_turn_room_wind: bool = False
     # (s, 0 = off) The commitment turns the way whose arc passes farther from the walls seen in
@@ -402,13 +404,6 @@ class GuidanceConfig:
             self.commit_upwind_s,
             self.commit_upwind_s == 0.0 or self.track_sensing or self.track_navigation_shaped,
             "0 unless track_sensing or track_navigation_shaped (the crab angle comes from them)",
-        )
-        require(
-            "commit_turn_room_wind",
-            self.commit_turn_room_wind,
-            self.commit_turn_room_wind is not True
-            or max(self.commit_turn_room_m, self.commit_turn_room_choose_s) > 0.0,
-            "false unless commit_turn_room_m or _choose_s > 0 (it shapes their path)",
         )
         for name, typ in (
             ("avoidance_pid", PIDConfig),

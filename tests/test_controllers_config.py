@@ -57,7 +57,6 @@ def test_unknown_preset_lists_the_names():
         (GuidanceConfig, "commit_turn_room_m", -1.0),
         (GuidanceConfig, "commit_turn_room_m", math.inf),
         (GuidanceConfig, "commit_turn_room_wind", 1),
-        (GuidanceConfig, "commit_turn_room_wind", True),  # without commit_turn_room_m
         (GuidanceConfig, "commit_turn_room_choose_s", -1.0),
         (GuidanceConfig, "commit_turn_room_choose_s", math.inf),
         (GuidanceConfig, "depression_ground_min_m", -1.0),
