@@ -119,15 +119,16 @@ turn away from a low house across a 20 m street. Flown as `--controller_preset r
 5,900 over root seeds 1 and 2; 12 of the 16 targets met against 10), behind in grid_b, a family
 never tuned on (+18 / -26 of 400, not resolved). Flown lower than 23 m its beams tilt no
 steeper than meets the ground 50 m ahead (docs/where_users_fly.md, "Beams for a low flight";
-helsinki at 10 m 68.5 -> 86.0 %). The default of `sim3d fly`."""
+helsinki at 10 m 68.5 -> 86.0 %). The default of `sim3d fly` until `robust_room`."""
 
-ROBUST_ROOM = replace(ROBUST_CANYON, commit_turn_room_choose_s=3.0)
+ROBUST_ROOM = replace(ROBUST_CANYON, commit_turn_room_choose_s=3.0, commit_turn_room_wind=True)
 """`robust_canyon` whose commitment turns the way with more room (docs/where_users_fly.md, "A
-side chosen by the room of its turn"): when both beams close, the side is the one whose committed-
-bank path (0.5 s straight, then 150 degrees at 12.2 m) passes farther from the walls the beams
-saw in the last 3 s, the nearer obstacle deciding only a tie (within 1 m, or nothing seen).
-Measured on `robust_canyon`'s own missions; not yet the default (docs/where_users_fly.md says what
-is still to be flown)."""
+side chosen by the room of its turn", "`robust_room`: the default"): when both beams close, the
+side is the one whose committed-bank path (0.5 s straight, then 150 degrees at 12.2 m, drifted
+by the wind the GPS velocity shows) passes farther from the walls the beams saw in the last 3 s,
+the nearer obstacle deciding only a tie (within 1 m, or nothing seen). Flown as
+`--controller_preset robust_canyon` plus those two keys on `robust_canyon`'s own missions
+(docs/data/where_users_fly/choose3w_*). The default of `sim3d fly`."""
 
 PRESETS: dict[str, GuidanceConfig] = {
     "paper": PAPER,

@@ -78,11 +78,12 @@ def test_robust_swing_is_robust_roof_with_the_measured_swing():
     assert (swing["roof_min_swing_m"], roof["roof_min_swing_m"]) == (2.0, 0.0)
 
 
-def test_robust_canyon_is_the_law_its_rows_flew_and_the_default():
-    """The default's rows (docs/data/where_users_fly/hit45_*) were flown as robust_swing plus two
-    roof keys, at the cities' own 25-30 m. Resolved for such a flight, the preset must be that
-    law exactly, key for key (the keys read from the rows' own sweep.json): its third key, the
-    beams' tilt for a low flight, does not act there. And robust_swing plus those three only."""
+def test_robust_canyon_is_the_law_its_rows_flew():
+    """robust_canyon's rows (docs/data/where_users_fly/hit45_*, the default's until robust_room)
+    were flown as robust_swing plus two roof keys, at the cities' own 25-30 m. Resolved for such a
+    flight, the preset must be that law exactly, key for key (the keys read from the rows' own
+    sweep.json): its third key, the beams' tilt for a low flight, does not act there. And
+    robust_swing plus those three only."""
     import json
     from dataclasses import asdict, replace
     from pathlib import Path
@@ -90,7 +91,7 @@ def test_robust_canyon_is_the_law_its_rows_flew_and_the_default():
     from sim3d.cities.generate import generate_city
     from sim3d.cities.registry import load_preset
     from sim3d.config.flight import resolve_flight
-    from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET, Scenario, override
+    from sim3d.config.scenario import Scenario, override
 
     rows = Path(__file__).parents[1] / "docs/data/where_users_fly"
     city = generate_city(load_preset("grid_a"))
@@ -101,9 +102,9 @@ def test_robust_canyon_is_the_law_its_rows_flew_and_the_default():
         for altitude_m in (25.0, 30.0):
             at = override(Scenario(), "mission.altitude_m", altitude_m, "t")
             flown_at = override(flown, "mission.altitude_m", altitude_m, "t")
-            default = resolve_flight(at, city).controller
-            assert default.depression_deg == 25.0  # the tilt the rows flew
-            same_law = replace(default, depression_ground_min_m=0.0)
+            canyon = resolve_flight(override(at, "controller_preset", "robust_canyon", "t"), city)
+            assert canyon.controller.depression_deg == 25.0  # the tilt the rows flew
+            same_law = replace(canyon.controller, depression_ground_min_m=0.0)
             assert same_law == resolve_flight(flown_at, city).controller, folder
     canyon, swing = asdict(PRESETS["robust_canyon"]), asdict(PRESETS["robust_swing"])
     assert {k for k in canyon if canyon[k] != swing[k]} == {
@@ -111,24 +112,40 @@ def test_robust_canyon_is_the_law_its_rows_flew_and_the_default():
         "roof_at_hit_below_d_safe_m",
         "depression_ground_min_m",
     }
-    assert DEFAULT_CONTROLLER_PRESET == "robust_canyon"
 
 
-def test_robust_room_is_the_default_with_its_side_chosen_by_the_turn_room():
-    """robust_room is robust_canyon and the one key its rows (docs/data/where_users_fly/
-    choose3_*) flew on top of it, read from their own sweep.json."""
+def test_robust_room_is_the_law_its_rows_flew_and_the_default():
+    """robust_room is robust_canyon and the two keys its rows (docs/data/where_users_fly/
+    choose3w_*, the README's headline) flew on top of it, read from their own sweep.json; a
+    mission flown under either name is the same law, key for key."""
     import json
     from dataclasses import asdict
     from pathlib import Path
 
-    rows = Path(__file__).parents[1] / "docs/data/where_users_fly/choose3_s2_calm"
-    fixed = dict(json.loads((rows / "sweep.json").read_text())["fixed"])
-    assert fixed == {
-        "controller_preset": "robust_canyon",
-        "controller.commit_turn_room_choose_s": 3,
-    }
+    from sim3d.cities.generate import generate_city
+    from sim3d.cities.registry import load_preset
+    from sim3d.config.flight import resolve_flight
+    from sim3d.config.scenario import DEFAULT_CONTROLLER_PRESET, Scenario, override
+
+    rows = Path(__file__).parents[1] / "docs/data/where_users_fly"
+    city = generate_city(load_preset("grid_a"))
+    for folder in ("choose3w_s1_calm", "choose3w_s2_calm", "choose3w_unseen_grid_b"):
+        fixed = json.loads((rows / folder / "sweep.json").read_text())["fixed"]
+        assert dict(fixed) == {
+            "controller_preset": "robust_canyon",
+            "controller.commit_turn_room_choose_s": 3,
+            "controller.commit_turn_room_wind": True,
+        }, folder
+        flown = Scenario()
+        for key, value in fixed:
+            flown = override(flown, key, value, folder)
+        assert resolve_flight(flown, city).controller == resolve_flight(Scenario(), city).controller
     room, canyon = asdict(PRESETS["robust_room"]), asdict(PRESETS["robust_canyon"])
-    assert {k: room[k] for k in room if room[k] != canyon[k]} == {"commit_turn_room_choose_s": 3.0}
+    assert {k: room[k] for k in room if room[k] != canyon[k]} == {
+        "commit_turn_room_choose_s": 3.0,
+        "commit_turn_room_wind": True,
+    }
+    assert DEFAULT_CONTROLLER_PRESET == "robust_room"
 
 
 def test_shipped_files_name_themselves_and_differ_from_their_base():

@@ -65,8 +65,9 @@ def test_a_flight_with_embree_follows_pybullets_path():
     # Not bit for bit: float32 distances move a reading across a 0.2 m quantisation step now
     # and then, and the closed loop amplifies it (here the paths first part by 1 mm at 32.1 s
     # with robust_waypoint and robust_street; at 39.9 s with robust_lead, whose D_safe is fixed;
-    # with robust_swing they stay within 1 mm to the goal at 94.1 s; with robust_canyon, the
-    # default, until 83.4 s, reaching the goal together at 93.7 s).
+    # with robust_swing they stay within 1 mm to the goal at 94.1 s; with robust_canyon until
+    # 83.4 s, reaching the goal together at 93.7 s; with robust_room, the default, until 85.5 s,
+    # together at 98.0 s).
     # Until then the paths are one (within 1 mm): a ray engine off by 5 cm parts from the
     # first second and is 0.86 m away by 31 s.
     from sim3d.config.scenario import MissionConfig, WorldConfig

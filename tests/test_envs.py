@@ -56,7 +56,7 @@ def test_the_same_seed_gives_the_same_episode_bit_for_bit():
 
 
 def test_the_zero_residual_is_the_law_and_matches_the_sweep_mission_for_mission():
-    """The default law (robust_canyon) as the reference policy: episode i with seed
+    """The default law (robust_room) as the reference policy: episode i with seed
     mission_seed(0, i) is sweep run i, same outcome at the same time (the same flight: the
     law's commands, bit for bit)."""
     env = CityAvoidEnv(city="grid_a")

@@ -153,8 +153,8 @@ def test_a_fault_in_flight_is_reported_and_the_flight_goes_on():
     ]
     assert flagged and 2.0 < flagged[0] < 2.0 + 0.6
     # The flight goes on, one-eyed: a stuck right beam's readings are withheld, and on the
-    # README mission a collision ends it (robust_canyon and robust_waypoint at 7.0 s, robust_track
-    # at 8.7 s) or the time limit does; never the fault itself.
+    # README mission a collision ends it (robust_room, robust_canyon and robust_waypoint at
+    # 7.0 s, robust_track at 8.7 s) or the time limit does; never the fault itself.
     assert flight.result.outcome.value in ("timeout", "collision")
     assert flight.result.metrics.time_s > flagged[0] + 3.0
     assert all(o.left.status is OK for o in rec.outputs)

@@ -294,7 +294,7 @@ def test_summary_json_has_the_promised_keys():
     assert d["outcome"] == "timeout"
     assert d["time_s"] == round(flight.result.metrics.time_s, 6) == 3.0  # rounded: no noise
     # The preset and flight model actually flown, as resolved (never "None").
-    assert (d["controller_preset"], d["flight_model"]) == ("robust_canyon", "jsbsim")
+    assert (d["controller_preset"], d["flight_model"]) == ("robust_room", "jsbsim")
     paper = fly(_scenario(controller_preset="paper", aircraft__fdm="kinematic",
                           mission__time_limit_s=1.0), city=_city())  # fmt: skip
     assert paper.result.to_json_dict()["controller_preset"] == "paper"

@@ -369,5 +369,5 @@ def test_the_log_has_no_static_row_to_hide_its_timed_rows(tmp_path, city):
     assert log_chunks and not any(c.is_static for c in log_chunks)
     texts = _texts(path)
     first = next(t for t in texts if t.startswith("city "))
-    assert first.startswith("city grid_a") and "controller robust_canyon" in first
+    assert first.startswith("city grid_a") and "controller robust_room" in first
     assert any(t.startswith("outcome: timeout") for t in texts)

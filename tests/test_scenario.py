@@ -29,8 +29,8 @@ def _write(tmp_path, text: str):
 def test_defaults_are_the_readme_flight():
     s = Scenario()
     assert s.city == "grid_a"
-    assert s.controller == preset("robust_canyon")
-    assert s.controller_preset is None  # the city's suggestion, else robust_canyon
+    assert s.controller == preset("robust_room")
+    assert s.controller_preset is None  # the city's suggestion, else robust_room
     assert s.rates.fdm_steps_per_tick == 4
     assert s.sensor.alpha_deg == 40.0
 
@@ -166,7 +166,7 @@ def test_the_resolved_flight_names_the_preset_it_flies():
     suggestion, or the scenario's (recordings and summaries once said "controller None")."""
     grid = generate_city(load_preset("grid_a"))
     fig7 = generate_city(load_preset("paper_fig7"))
-    assert resolve_flight(Scenario(), grid).controller_preset == "robust_canyon"
+    assert resolve_flight(Scenario(), grid).controller_preset == "robust_room"
     assert resolve_flight(Scenario(city="paper_fig7"), fig7).controller_preset == "paper"
     # A Scenario made directly with a preset name flies that preset, not the default's config
     # its `controller` field still holds (it once flew robust_track under the name "paper").

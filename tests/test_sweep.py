@@ -4,6 +4,7 @@ results file (incremental, resume, torn lines, interrupt), errors as rows, and t
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import os
 from concurrent.futures import ProcessPoolExecutor
@@ -16,6 +17,7 @@ from sim3d.config.scenario import Scenario
 from sim3d.errors import ConfigError, OutputError, UnknownNameError
 from sim3d.studies import sweep_exec
 from sim3d.studies.sweep import (
+    ABLATIONS,
     MissionDraw,
     SweepPlan,
     check_ablation,
@@ -120,6 +122,33 @@ def test_setting_inputs_apply_keys_ablation_and_city_spec():
     assert scenario.controller.logic_policy == "nearest"
     assert scenario.controller.transform_enabled is False
     assert plan.setting_inputs(plan.settings[0])[0].controller.transform_enabled is True
+
+
+@functools.cache
+def _grid_a():
+    from sim3d.cities.generate import generate_city
+    from sim3d.cities.registry import load_preset
+
+    return generate_city(load_preset("grid_a"))
+
+
+# Ablations that set what the default already flies (docs/sweeps.md says so): robust_3d
+# dropped the return delay, and the default commits.
+SAME_ON_THE_DEFAULT = {"no_return_delay", "policy_commit"}
+
+
+@pytest.mark.parametrize("name", sorted(ABLATIONS))
+def test_every_ablation_builds_on_the_default_and_changes_its_flight(name):
+    """An ablation switches one of the default's parts back (or the flight model): it must be
+    valid on the default law (`no_room_choice` leaves its wind switch on, with nothing to
+    shape) and must change the flight's configuration, or it would measure nothing; the two
+    that set what the default flies already are named, and must stay so."""
+    from sim3d.config.flight import resolve_flight
+
+    plan = SweepPlan(Scenario(), (), (), make_settings((), (name,)), 1)
+    flights = [resolve_flight(plan.setting_inputs(s)[0], _grid_a()) for s in plan.settings]
+    baseline, ablated = ((f.controller, f.sensor, f.aircraft) for f in flights)
+    assert (ablated == baseline) == (name in SAME_ON_THE_DEFAULT), name
 
 
 def test_bad_value_is_refused_before_any_mission(capsys, tmp_path):

@@ -203,7 +203,18 @@ def choosing() -> str:
 
 
 GALLERY = (  # (sweep folder under docs/data, setting, label, figure name)
-    ("where_users_fly/hit45_calm", "baseline", "`robust_canyon` (the default)",
+    ("where_users_fly/choose3w_s1_calm", "baseline", "`robust_room` (the default)",
+     "failure_robust_room"),
+    ("where_users_fly/choose3w_s1_default_mission", "baseline",
+     "`robust_room`, `sim3d fly`'s mission", "failure_robust_room_default_mission"),
+    ("where_users_fly/choose3w_s1_old_town", "baseline", "`robust_room`, old_town",
+     "failure_robust_room_old_town"),
+    ("where_users_fly/choose3w_s1_irregular", "baseline", "`robust_room`, irregular",
+     "failure_robust_room_irregular"),
+    ("where_users_fly/choose3w_s1_wind_5", "wind.from_deg=270",
+     "`robust_room`, 5 m/s wind from the west, light turbulence",
+     "failure_robust_room_wind_5"),
+    ("where_users_fly/hit45_calm", "baseline", "`robust_canyon` (the default before)",
      "failure_robust_canyon"),
     ("where_users_fly/hit45_s1_default_mission", "baseline",
      "`robust_canyon`, `sim3d fly`'s mission", "failure_robust_canyon_default_mission"),
@@ -452,15 +463,20 @@ SWING_SEED1_ROWS = {
     "dense": "swing2_dense", "narrow": "swing2_narrow", "old_town": "swing2_old_town",
 }  # fmt: skip
 SWING_HELD_OUT_ROWS = {name: f"swing2_s2_{name}" for name in SWING_SEED1_ROWS}
-# The default law since issue 18's twelfth session, robust_canyon, and its rows (the README's
-# headline, issue 18's targets): flown as `--controller_preset robust_swing` plus its two roof
-# keys (a test pins the preset to the rows' own keys), on robust_swing's missions.
-DEFAULT_PRESET = "robust_canyon"
-DEFAULT_LAW = {
+# robust_canyon, the default from issue 18's twelfth session to its fourteenth, and its rows:
+# flown as `--controller_preset robust_swing` plus its two roof keys (a test pins the preset to
+# the rows' own keys), on robust_swing's missions.
+CANYON_LAW = {
     name: (f"hit45_{name}" if name in ("calm", "narrow", "old_town") else f"hit45_s1_{name}", "*")
     for name in SWING_SEED1_ROWS
 }
-HELD_OUT = {name: (f"hit45_s2_{name}", "*") for name in SWING_SEED1_ROWS}
+CANYON_HELD_OUT = {name: (f"hit45_s2_{name}", "*") for name in SWING_SEED1_ROWS}
+# The default law since issue 18's fourteenth session, robust_room, and its rows (the README's
+# headline, issue 18's targets): flown as `--controller_preset robust_canyon` plus its two keys
+# (a test pins the preset to the rows' own keys), on robust_canyon's missions.
+DEFAULT_PRESET = "robust_room"
+DEFAULT_LAW = {name: (f"choose3w_s1_{name}", "*") for name in SWING_SEED1_ROWS}
+HELD_OUT = {name: (f"choose3w_s2_{name}", "*") for name in SWING_SEED1_ROWS}
 DEFAULT_LEAD = {
     "calm": ("lead_calm", "*"),
     "default_mission": ("lead_default_mission", "controller.pan_turn_lead_s=0.3"),
@@ -944,7 +960,7 @@ def wide_v_default() -> str:
 CHOOSE_COMPARE = (
     *((f"{label}; root seed 2", WHERE / f"hit45_s2_{name}", "*", WHERE / f"choose3_s2_{name}",
        "*") for label, name in DISTRIBUTIONS),
-    *((f"{label}; root seed 1", WHERE / DEFAULT_LAW[name][0], "*", WHERE / f"choose3_s1_{name}",
+    *((f"{label}; root seed 1", WHERE / CANYON_LAW[name][0], "*", WHERE / f"choose3_s1_{name}",
        "*") for label, name in DISTRIBUTIONS if name in ("calm", "default_mission", "irregular")),
     *((label, WHERE / f"hit45_{base}", "*", WHERE / f"choose3_{base}", "*")
       for label, base in UNSEEN if "grid_b" in base),
@@ -960,6 +976,28 @@ def turn_room_choice() -> str:
         CHOOSE_COMPARE, "`robust_canyon`", "+ side by its turn's room", pooled="",
         where="the root seed named",
     )  # fmt: skip
+
+
+# robust_room (commit_turn_room_choose_s 3 and commit_turn_room_wind on robust_canyon, flown
+# so) against robust_canyon, the default before it, on robust_canyon's own missions: both
+# samples of the eight distributions, and the families nothing was tuned on.
+ROBUST_ROOM_COMPARE = (
+    *((f"{label}; root seed {seed}", WHERE / base[name][0], "*", WHERE / new[name][0], "*")
+      for seed, base, new in ((1, CANYON_LAW, DEFAULT_LAW), (2, CANYON_HELD_OUT, HELD_OUT))
+      for label, name in DISTRIBUTIONS),
+    *((label, WHERE / base, "*", WHERE / new, "*") for label, base, new in (
+        (UNSEEN[0][0], "hit45_unseen_grid_b", "choose3w_unseen_grid_b"),
+        (UNSEEN[1][0], "hit45_unseen_s2_grid_b", "choose3w_unseen_s2_grid_b"),
+        (UNSEEN[2][0], "hit45_unseen_helsinki", "choose3w_unseen_helsinki"),
+        (UNSEEN[3][0], "ground50_helsinki_10m", "choose3w_unseen_helsinki_10m"),
+    )),
+)  # fmt: skip
+
+
+def room_default() -> str:
+    """`robust_room` against `robust_canyon` on robust_canyon's own missions."""
+    where = "the root seed named"
+    return _paired_table(ROBUST_ROOM_COMPARE, "`robust_canyon`", "`robust_room`", "it", where)
 
 
 # Beams for a low flight: robust_canyon without and with depression_ground_min_m = 50, below
@@ -1371,6 +1409,11 @@ def targets() -> str:
     return _targets("robust_waypoint", WAYPOINT_LAW, WAYPOINT_HELD_OUT)
 
 
+def targets_canyon() -> str:
+    """`robust_canyon` (the default until robust_room) against the issue's targets."""
+    return _targets("robust_canyon", CANYON_LAW, CANYON_HELD_OUT)
+
+
 def targets_default() -> str:
     """The default law against the issue's targets."""
     return _targets(DEFAULT_PRESET, DEFAULT_LAW, HELD_OUT)
@@ -1510,11 +1553,13 @@ BLOCKS: dict[tuple[str, str], Callable[[], str]] = {
     ("docs/where_users_fly.md", "robust_track"): robust_track,
     ("docs/where_users_fly.md", "families"): families,
     ("docs/where_users_fly.md", "targets"): targets,
+    ("docs/where_users_fly.md", "targets_canyon"): targets_canyon,
     ("docs/where_users_fly.md", "targets_default"): targets_default,
     ("docs/where_users_fly.md", "canyon_unseen"): canyon_unseen,
     ("docs/where_users_fly.md", "wide_v_default"): wide_v_default,
     ("docs/where_users_fly.md", "ground_low"): ground_low,
     ("docs/where_users_fly.md", "turn_room_choice"): turn_room_choice,
+    ("docs/where_users_fly.md", "room_default"): room_default,
     ("docs/where_users_fly.md", "tilt_pilot"): tilt_pilot,
     ("docs/where_users_fly.md", "default_altitudes"): default_altitudes,
     ("docs/where_users_fly.md", "closing_only"): closing_only,

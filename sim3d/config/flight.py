@@ -2,7 +2,7 @@
 once, against its city, into a frozen `FlightConfig`.
 
 Resolution is the one place where values meet: the controller preset is the scenario's, else
-the one the city's default mission names (the paper's cities name "paper"), else "robust_canyon",
+the one the city's default mission names (the paper's cities name "paper"), else "robust_room",
 with the scenario's [controller] keys on top; the beams are mounted at the depression that
 controller asks for (no steeper than its `depression_ground_min_m` allows at the mission's
 altitude); the controller flies the sensor's gap angle and the mission's airspeed

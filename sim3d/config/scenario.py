@@ -34,7 +34,7 @@ from sim3d.sensors.faults import FaultConfig
 from sim3d.sensors.rangefinder_config import RangefinderConfig
 from sim3d.tomlconfig import from_mapping, load_toml, replace_dotted
 
-DEFAULT_CONTROLLER_PRESET = "robust_canyon"
+DEFAULT_CONTROLLER_PRESET = "robust_room"
 # Controller keys that are set from elsewhere in the scenario (see the module docstring).
 _CONTROLLER_KEYS_FROM_ELSEWHERE = OWNED_ELSEWHERE
 # Sensor keys that are set from the controller (the layout a guidance variant asks for).
@@ -129,7 +129,7 @@ class Scenario:
     city: str = "grid_a"  # a preset name or a path to a city spec (.toml)
     seed: int | None = None  # root seed: the city's (and every random stream's); None = city's
     # The base of [controller]: a preset name or a preset file (docs/variants.md); None: the
-    # preset the city's default mission names, else "robust_canyon".
+    # preset the city's default mission names, else "robust_room".
     controller_preset: str | None = None
     mission: MissionConfig = field(default_factory=MissionConfig)
     aircraft: AircraftConfig = field(default_factory=AircraftConfig)

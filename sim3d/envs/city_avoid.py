@@ -65,7 +65,7 @@ class CityAvoidEnv(gym.Env):
     bank limit (a zero action flies the law exactly); "roll": the roll command itself, as a
     fraction of the bank limit. `decision_hz` (a divisor of the control rate, 50 Hz): the
     action is held for 50 / decision_hz ticks. `controller_preset` names the law (default:
-    robust_canyon, the simulator's); `scenario` may set anything else (wind, faults, sensors).
+    robust_room, the simulator's); `scenario` may set anything else (wind, faults, sensors).
     `record_dir`: a Rerun recording per episode, `episode-S.rrd`.
     """
 

@@ -78,6 +78,10 @@ ABLATIONS: dict[str, tuple[tuple[str, Any], ...]] = {
     "no_swing": (("controller.roof_min_swing_m", 0.0),),
     # robust_canyon's one, back to robust_swing's (docs/where_users_fly.md, "Only where a ...")
     "no_canyon": (("controller.roof_not_nearer_than_hit", False),),
+    # robust_room's two, one at a time back to robust_canyon's (docs/where_users_fly.md, "A side
+    # chosen by the room of its turn"): without its choice of side, then its path undrifted
+    "no_room_choice": (("controller.commit_turn_room_choose_s", 0.0),),
+    "no_room_wind": (("controller.commit_turn_room_wind", False),),
     "kinematic": (("aircraft.fdm", "kinematic"),),
 }
 BASELINE = "baseline"
