@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -159,6 +160,18 @@ def test_sensor_is_mounted_at_the_depression_the_controller_asks_for():
     assert default.sensor.depression_deg == preset("robust_track").depression_deg
     with pytest.raises(ConfigError, match=r"--x: sensor\.depression_deg: set controller\."):
         override(Scenario(), "sensor.depression_deg", 5.0, "--x")
+
+
+def test_a_controller_key_lands_on_the_named_preset_even_when_made_directly():
+    """`Scenario(controller_preset=...)` still holds the default's config in `controller`; a
+    [controller] key set on it is validated against, and applied to, the named preset (the law
+    that flies), not the default (robust_room's wind switch once failed validation on it)."""
+    s = override(Scenario(controller_preset="paper"), "controller.d_safe_m", 40.0, "t")
+    assert s.controller == dataclasses.replace(preset("paper"), d_safe_m=40.0)
+    assert s.controller_overrides == (("d_safe_m", 40.0),)
+    assert override(Scenario(), "controller.d_safe_m", 40.0, "t").controller == (
+        dataclasses.replace(preset("robust_room"), d_safe_m=40.0)
+    )
 
 
 def test_the_resolved_flight_names_the_preset_it_flies():

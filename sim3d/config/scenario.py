@@ -206,6 +206,12 @@ def override(scenario: Scenario, dotted_key: str, value: Any, source: str) -> Sc
         _refuse_owned_elsewhere(dotted_key, _CONTROLLER_KEYS_FROM_ELSEWHERE[rest], source)
     if head == "sensor" and rest in _SENSOR_KEYS_FROM_ELSEWHERE:
         _refuse_owned_elsewhere(dotted_key, _SENSOR_KEYS_FROM_ELSEWHERE[rest], source)
+    if head == "controller" and rest and scenario.controller_preset is not None:
+        # On the named preset (a Scenario made with one directly still holds the default's
+        # config): the key is validated against, and lands on, the law that will fly.
+        overrides = (*scenario.controller_overrides, (rest, value))
+        controller = controller_of_preset(scenario.controller_preset, overrides, source)
+        return dataclasses.replace(scenario, controller=controller, controller_overrides=overrides)
     new = replace_dotted(scenario, dotted_key, value, source)
     if head == "controller" and rest:
         new = dataclasses.replace(
